@@ -1,0 +1,119 @@
+"""Time-varying inputs of a run: motor speed commands, brakes and wind.
+
+All of them are piecewise-linear in time (a brake is a step function). They are merged into one
+breakpoint table before the run, so that the step loop evaluates every input with one cursor and one
+array expression, whatever the number of motors or wind components.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+
+import numpy as np
+
+
+def _as_series(points, width: int, what: str) -> np.ndarray:
+    a = np.asarray(points, dtype=float)
+    if a.ndim == 1 and a.size == width:  # a constant value, no time
+        a = np.concatenate([[0.0], a])[None, :]
+    if a.ndim != 2 or a.shape[1] != width + 1 or a.shape[0] == 0:
+        raise ValueError(f"{what}: expected a list of [t, value{'s' if width > 1 else ''}] rows with "
+                         f"{width + 1} numbers each, e.g. [[0.0, {', '.join(['1.0'] * width)}]]; got {points!r}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{what}: every time and value must be finite; got {points!r}")
+    if np.any(np.diff(a[:, 0]) < 0):
+        raise ValueError(f"{what}: times must not decrease; got {a[:, 0].tolist()}")
+    return a
+
+
+@dataclasses.dataclass(frozen=True)
+class MotorCommand:
+    """What one motor is told to do.
+
+    Attributes:
+        speed: Synchronous speed omega0 of the motor's field (rad/s at the motor shaft), piecewise
+            linear as ``[(t, omega0), ...]``; held constant before the first and after the last point.
+            A 4-pole motor on 50 Hz has omega0 = 2 pi 50 / 2 = 157.08 rad/s.
+        brake: Holding brake on the motor shaft, as ``[(t, engaged), ...]`` (a step function), or one
+            bool for the whole run.
+    """
+
+    speed: Sequence[Sequence[float]] = ((0.0, 0.0),)
+    brake: bool | Sequence[Sequence[float]] = False
+
+    def speed_series(self, name: str) -> np.ndarray:
+        return _as_series(self.speed, 1, f"motors.{name}.speed")
+
+    def brake_events(self, name: str) -> list[tuple[float, bool]]:
+        if isinstance(self.brake, (bool, np.bool_)):
+            return [(0.0, bool(self.brake))]
+        a = _as_series(self.brake, 1, f"motors.{name}.brake")
+        return [(float(t), bool(v)) for t, v in a]
+
+
+@dataclasses.dataclass(frozen=True)
+class Wind:
+    """Wind velocity (m/s, world frame), piecewise linear in time.
+
+    Attributes:
+        series: ``[(t, vx, vy, vz), ...]``; a single row (or ``Wind.constant(v)``) is a steady wind.
+    """
+
+    series: Sequence[Sequence[float]] = ((0.0, 0.0, 0.0, 0.0),)
+
+    @classmethod
+    def constant(cls, velocity: Sequence[float]) -> "Wind":
+        v = [float(x) for x in velocity]
+        return cls(series=((0.0, *v),))
+
+    @classmethod
+    def gust(cls, *, mean: Sequence[float], peak: Sequence[float], start: float, rise: float,
+             hold: float, fall: float) -> "Wind":
+        """A trapezoidal gust: ``mean`` until ``start``, ramp to ``peak`` over ``rise`` s, hold, ramp back."""
+        m = [float(x) for x in mean]
+        p = [float(x) for x in peak]
+        t1, t2, t3 = start + rise, start + rise + hold, start + rise + hold + fall
+        return cls(series=((0.0, *m), (start, *m), (t1, *p), (t2, *p), (t3, *m)))
+
+    def as_array(self) -> np.ndarray:
+        return _as_series(self.series, 3, "wind.velocity")
+
+
+class InputTable:
+    """All piecewise-linear inputs on one merged breakpoint grid, evaluated with a moving cursor.
+
+    ``evaluate(t)`` writes every input's value at time ``t`` into the preallocated ``values`` array.
+    Times must be visited in non-decreasing order between :meth:`rewind` calls (the step loop does).
+    """
+
+    def __init__(self, series: Sequence[np.ndarray]):
+        knots = np.unique(np.concatenate([s[:, 0] for s in series] + [np.array([0.0])]))
+        cols = []
+        for s in series:
+            for j in range(1, s.shape[1]):
+                cols.append(np.interp(knots, s[:, 0], s[:, j]))
+        self.knots = knots
+        self.table = np.stack(cols, axis=1) if cols else np.zeros((knots.size, 0))
+        dt = np.diff(knots)
+        slope = np.zeros_like(self.table)
+        if knots.size > 1:
+            slope[:-1] = np.diff(self.table, axis=0) / dt[:, None]
+        self.slope = slope
+        self.values = self.table[0].copy()
+        self._i = 0
+        self._next = knots[1] if knots.size > 1 else np.inf
+
+    def rewind(self) -> None:
+        self._i = 0
+        self._next = self.knots[1] if self.knots.size > 1 else np.inf
+
+    def evaluate(self, t: float) -> np.ndarray:
+        while t >= self._next:
+            self._i += 1
+            self._next = self.knots[self._i + 1] if self._i + 1 < self.knots.size else np.inf
+        i = self._i
+        dt = max(t - self.knots[i], 0.0)
+        np.multiply(self.slope[i], dt, out=self.values)
+        self.values += self.table[i]
+        return self.values

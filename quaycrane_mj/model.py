@@ -1,0 +1,323 @@
+"""Loading the crane's MJCF, resolving its names once, and the parameters a run may override.
+
+The MJCF is the single source of geometry and physical constants. This module reads it, applies the
+named overrides a scenario asks for (``parameters: {cable.stiffness: 5e5}``), and resolves every
+name that the plugins and the recorder use to array indices, so that nothing in the step loop looks
+a name up.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+from collections.abc import Callable, Mapping
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+#: The names scripts and users rely on (issue 2); a model missing one is rejected on load.
+REQUIRED_BODIES = ("trolley", "spreader", "drum_left", "drum_right")
+MOTORS = ("motor_hoist_left", "motor_hoist_right", "motor_trolley")
+CABLES = tuple(f"cable_{plane}_{n}" for plane in ("front", "back") for n in (5, 6, 7, 8))
+#: Bodies with a hinge and one cylinder geom: drums, pulleys and sheaves.
+ROTOR_PREFIXES = ("drum_", "pulley_", "sheave_")
+#: Bodies that feel air drag; their area and coefficient are the custom numeric ``aero:<body>``.
+AERO_BODIES = ("trolley", "spreader")
+#: The motors' holding brakes, ``<equality><joint name="brake_...">``.
+BRAKES = {
+    "motor_hoist_left": "brake_hoist_left",
+    "motor_hoist_right": "brake_hoist_right",
+    "motor_trolley": "brake_trolley",
+}
+
+
+class ModelError(ValueError):
+    """The MJCF is missing something the simulator needs, or an override is invalid."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Parameter:
+    """A value that ``parameters:`` in a scenario (or ``--set parameters.NAME=``) may override.
+
+    Attributes:
+        name: Dotted key, e.g. ``drum_left.radius`` or ``cable.stiffness`` (all cables).
+        unit: SI unit of the value.
+        doc: One line saying what it is.
+        get: Reads the value from a compiled model.
+        set: Writes the value into a compiled model.
+        positive: Whether the value must be > 0 (else >= 0).
+    """
+
+    name: str
+    unit: str
+    doc: str
+    get: Callable[[mujoco.MjModel], float]
+    set: Callable[[mujoco.MjModel, float], None]
+    positive: bool = False
+
+
+def _field_param(name, unit, doc, array, rows, col=None, positive=False, scale=1.0):
+    """A parameter stored in one or more entries of an MjModel array (``rows`` share the value)."""
+    rows = list(rows)
+
+    def get(m):
+        a = getattr(m, array)
+        v = a[rows[0]] if col is None else a[rows[0], col]
+        return float(v) / scale
+
+    def set_(m, value):
+        a = getattr(m, array)
+        for r in rows:
+            if col is None:
+                a[r] = value * scale
+            else:
+                a[r, col] = value * scale
+
+    return Parameter(name, unit, doc, get, set_, positive)
+
+
+def _custom_numeric(m: mujoco.MjModel, name: str) -> np.ndarray | None:
+    try:
+        return m.numeric(name).data
+    except KeyError:
+        return None
+
+
+def custom_text(m: mujoco.MjModel, name: str) -> str | None:
+    """The data of ``<custom><text name=...>``, or None if the model has no such text."""
+    i = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TEXT, name)
+    if i < 0:
+        return None
+    adr, size = m.text_adr[i], m.text_size[i]
+    return bytes(m.text_data[adr:adr + size]).split(b"\0", 1)[0].decode()
+
+
+def rotor_bodies(m: mujoco.MjModel) -> list[str]:
+    """Names of the bodies that are rotors (a hinge and a cylinder geom), in model order."""
+    out = []
+    for b in range(m.nbody):
+        name = m.body(b).name
+        if name.startswith(ROTOR_PREFIXES) and m.body_jntnum[b] == 1:
+            out.append(name)
+    return out
+
+
+def rotor_radius_geom(m: mujoco.MjModel, body: str) -> int:
+    """The id of the cylinder geom whose radius is ``body``'s radius in the physics."""
+    b = m.body(body).id
+    for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):
+        if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER:
+            return g
+    raise ModelError(f"body {body!r} has no cylinder geom: its radius (the drum or sheave radius used "
+                     f"by the cable model) is that geom's size[0]; add <geom type=\"cylinder\" size=\"R L\"/>")
+
+
+def parameter_table(m: mujoco.MjModel) -> dict[str, Parameter]:
+    """Every parameter that a scenario may override by name, for this model.
+
+    Keys are per element (``cable_front_5.stiffness``, ``drum_left.radius``,
+    ``sheave_front_21.friction``, ``motor_hoist_left.C``) and per group (``cable.stiffness`` sets
+    all eight cables; ``sheave.friction`` all sheaves). Payload mass and wind have their own scenario
+    keys and are not listed here.
+    """
+    p: dict[str, Parameter] = {}
+
+    def add(par: Parameter):
+        p[par.name] = par
+
+    cab = [m.tendon(c).id for c in CABLES]
+    add(_field_param("cable.stiffness", "N/m", "stiffness k of all eight cables at their MJCF length (Table 1 k_x)",
+                     "tendon_stiffness", cab, positive=True))
+    add(_field_param("cable.damping", "N s/m", "damping c of all eight cables (Table 1 C_x)", "tendon_damping", cab))
+    for c, i in zip(CABLES, cab):
+        add(_field_param(f"{c}.stiffness", "N/m", f"stiffness of {c} at its MJCF length", "tendon_stiffness", [i],
+                         positive=True))
+        add(_field_param(f"{c}.damping", "N s/m", f"damping of {c}", "tendon_damping", [i]))
+    for t in range(m.ntendon):
+        name = m.tendon(t).name
+        if name.startswith(("belt_", "wheel_")):
+            add(_field_param(f"{name}.stiffness", "N/m", f"stiffness of {name}", "tendon_stiffness", [t],
+                             positive=True))
+            add(_field_param(f"{name}.damping", "N s/m", f"damping of {name}", "tendon_damping", [t]))
+    rotors = rotor_bodies(m)
+    groups: dict[str, list[int]] = {}
+    for r in rotors:
+        g = rotor_radius_geom(m, r)
+        j = m.body_jntadr[m.body(r).id]
+        dof = m.jnt_dofadr[j]
+        kind = r.split("_")[0]
+        groups.setdefault(kind, []).append(dof)
+        add(_field_param(f"{r}.radius", "m", f"radius of {r} (its cylinder geom's size[0])", "geom_size", [g], 0,
+                         positive=True))
+        add(_field_param(f"{r}.friction", "N m", f"Coulomb friction torque of {r}'s bearing", "dof_frictionloss",
+                         [dof]))
+        add(_field_param(f"{r}.inertia", "kg m^2", f"moment of inertia of {r} about its axis", "body_inertia",
+                         [m.body(r).id], 0, positive=True))
+    for kind, dofs in groups.items():
+        add(_field_param(f"{kind}.friction", "N m", f"Coulomb friction torque of every {kind}", "dof_frictionloss",
+                         dofs))
+    for mot in MOTORS:
+        a = m.actuator(mot).id
+        add(_field_param(f"{mot}.gear", "-", f"gear ratio U_red of {mot} (Table 1)", "actuator_gear", [a], 0,
+                         positive=True))
+
+        def get_d(mm, a=a):
+            return 1.0 / float(mm.actuator_dynprm[a, 0])
+
+        def set_d(mm, v, a=a):
+            c = get_c(mm)
+            mm.actuator_dynprm[a, 0] = 1.0 / v
+            mm.actuator_biasprm[a, 2] = -c / v
+
+        def get_c(mm, a=a):
+            return -float(mm.actuator_biasprm[a, 2]) / float(mm.actuator_dynprm[a, 0])
+
+        def set_c(mm, v, a=a):
+            mm.actuator_biasprm[a, 2] = -v * float(mm.actuator_dynprm[a, 0])
+
+        add(Parameter(f"{mot}.d", "1/s", f"torque decay rate d_e of {mot} (eq. 1, Table 1)", get_d, set_d, True))
+        add(Parameter(f"{mot}.C", "N m/rad", f"torque-slip constant C_e of {mot} (eq. 1, Table 1)", get_c, set_c,
+                      True))
+    for b in AERO_BODIES:
+        if _custom_numeric(m, f"aero:{b}") is None:
+            continue
+        nid = m.numeric(f"aero:{b}").id
+        adr = m.numeric_adr[nid]
+        add(_field_param(f"{b}.drag_area", "m^2", f"frontal area of {b} (eq. 38-39 A_R)", "numeric_data", [adr]))
+        add(_field_param(f"{b}.drag_coefficient", "-", f"drag coefficient of {b} (eq. 38-39 C_R)", "numeric_data",
+                         [adr + 1]))
+    if _custom_numeric(m, "air_density") is not None:
+        adr = m.numeric_adr[m.numeric("air_density").id]
+        add(_field_param("air.density", "kg/m^3", "air density rho_air (eq. 38-39)", "numeric_data", [adr]))
+    return p
+
+
+def _check_names(m: mujoco.MjModel, path: Path) -> None:
+    checks = [("body", REQUIRED_BODIES, m.body), ("actuator", MOTORS, m.actuator), ("tendon", CABLES, m.tendon),
+              ("equality", tuple(BRAKES.values()), m.equality)]
+    for kind, names, accessor in checks:
+        for n in names:
+            try:
+                accessor(n)
+            except KeyError:
+                raise ModelError(f"{path}: no {kind} named {n!r}; the simulator needs it (see "
+                                 f"mjcf/scaled_prototype/README.md, 'Names')") from None
+    for b in ("drum_left", "drum_right"):
+        rotor_radius_geom(m, b)
+    for opt, val in (("density", m.opt.density), ("viscosity", m.opt.viscosity)):
+        if val != 0:
+            raise ModelError(f"{path}: <option {opt}=\"{val}\"> must be 0: air drag is the wind plugin's "
+                             f"(eq. 38-39) and would be counted twice; set {opt}=\"0\"")
+    if np.any(m.opt.wind != 0):
+        raise ModelError(f"{path}: <option wind=\"{' '.join(map(str, m.opt.wind))}\"> must be \"0 0 0\": give the "
+                         f"wind in the scenario (wind: {{velocity: [0, 5, 0]}}), so drag is counted once")
+
+
+@dataclasses.dataclass
+class CraneModel:
+    """A compiled crane model with its overrides applied and its names resolved.
+
+    Attributes:
+        path: The MJCF file it was loaded from.
+        model: The compiled MjModel (overrides applied; plugins take over their elements at setup).
+        sha256: Hash of the MJCF file and every file it includes, for reproducibility.
+        overrides: The parameter overrides that were applied, by name.
+        payload_mass: Mass of the spreader with container and sheaves (kg).
+    """
+
+    path: Path
+    model: mujoco.MjModel
+    sha256: str
+    overrides: dict[str, float]
+    payload_mass: float
+
+    @property
+    def spreader_body(self) -> int:
+        return self.model.body("spreader").id
+
+    def joint_qpos(self, joint: str) -> int:
+        return int(self.model.jnt_qposadr[self.model.joint(joint).id])
+
+    def joint_dof(self, joint: str) -> int:
+        return int(self.model.jnt_dofadr[self.model.joint(joint).id])
+
+
+def mjcf_sha256(path: Path) -> str:
+    """SHA-256 over the MJCF and the files it ``<include>``s (sorted by name), hex."""
+    path = Path(path)
+    h = hashlib.sha256()
+    files = sorted({path.resolve(), *(p.resolve() for p in path.parent.glob("*.xml"))})
+    for f in files:
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()
+
+
+def set_payload_mass(m: mujoco.MjModel, mass: float) -> None:
+    """Scale the spreader body's own mass and inertia so that its subtree (with sheaves) weighs ``mass``."""
+    b = m.body("spreader").id
+    others = float(m.body_subtreemass[b] - m.body_mass[b])
+    own = mass - others
+    if own <= 0:
+        raise ModelError(f"payload.mass = {mass} kg is not more than the sheaves' {others:.4g} kg; "
+                         f"give the mass of spreader + container + sheaves, e.g. payload: {{mass: 0.765}}")
+    scale = own / float(m.body_mass[b])
+    m.body_mass[b] = own
+    m.body_inertia[b] *= scale
+
+
+def load(path: str | Path, *, parameters: Mapping[str, float] | None = None,
+         payload_mass: float | None = None) -> CraneModel:
+    """Load a crane MJCF, apply overrides, check the names the simulator needs.
+
+    Args:
+        path: The MJCF file (``scene.xml`` or ``quay_crane.xml``).
+        parameters: Named overrides, keys from :func:`parameter_table`.
+        payload_mass: Spreader + container + sheaves mass (kg); None keeps the MJCF's.
+
+    Returns:
+        The loaded :class:`CraneModel`.
+
+    Raises:
+        FileNotFoundError: The MJCF does not exist.
+        ModelError: A required name is missing, an option would double-count drag, or an override's
+            key or value is invalid.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"MJCF file not found: {path} (give the path to a scene, e.g. "
+                                f"mjcf/scaled_prototype/scene.xml)")
+    try:
+        m = mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as e:
+        raise ModelError(f"{path}: MuJoCo could not compile it: {e}") from None
+    _check_names(m, path)
+    table = parameter_table(m)
+    applied: dict[str, float] = {}
+    for key, value in (parameters or {}).items():
+        if key not in table:
+            close = [k for k in table if k.split(".")[-1] == key.split(".")[-1]][:4]
+            hint = f"; e.g. {', '.join(close)}" if close else ""
+            raise ModelError(f"parameters.{key}: no such parameter in {path.name}{hint} "
+                             f"(`quaycrane info {path}` lists them all)")
+        par = table[key]
+        try:
+            v = float(value)
+        except (TypeError, ValueError):
+            raise ModelError(f"parameters.{key} = {value!r}: expected a number in {par.unit}") from None
+        if not np.isfinite(v) or v < 0 or (par.positive and v == 0):
+            need = "> 0" if par.positive else ">= 0"
+            raise ModelError(f"parameters.{key} = {value!r}: must be finite and {need} ({par.unit}); "
+                             f"the MJCF's value is {par.get(m):.6g}")
+        par.set(m, v)
+        applied[key] = v
+    data = mujoco.MjData(m)
+    mujoco.mj_setConst(m, data)
+    if payload_mass is not None:
+        if not np.isfinite(payload_mass) or payload_mass <= 0:
+            raise ModelError(f"payload.mass = {payload_mass!r}: must be a positive mass in kg, e.g. 0.765")
+        set_payload_mass(m, float(payload_mass))
+        mujoco.mj_setConst(m, data)
+    return CraneModel(path=path, model=m, sha256=mjcf_sha256(path), overrides=applied,
+                      payload_mass=float(m.body_subtreemass[m.body("spreader").id]))

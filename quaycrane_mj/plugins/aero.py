@@ -1,0 +1,78 @@
+"""Air drag and wind on the trolley and the spreader (eq. 38-39).
+
+For each body the force on its mass centre is quadratic in the velocity relative to the air::
+
+    v_rel = v_body - v_wind(t)
+    f = -1/2 rho_air A C |v_rel| v_rel
+
+This is eq. 38-39 in its usual, direction-consistent form: the printed equations square the body's
+speed and the wind speed separately, add them, and point the first along the *other* body's
+velocity, which cannot be what was meant (it would not vanish when body and air move together).
+``A`` and ``C`` come from the MJCF's ``<numeric name="aero:<body>" data="A C"/>`` and ``rho_air``
+from ``<numeric name="air_density">``. The torque of drag (``M_1R``, ``M_2R``) is neglected: the
+centre of pressure is taken at the mass centre. MuJoCo's own ``density``/``wind`` must be 0
+(checked on load) so that drag is counted once.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from ..commands import InputTable, Wind
+from ..model import AERO_BODIES, CraneModel, ModelError
+
+DEFAULT_AIR_DENSITY = 1.204  # kg/m^3, ISA at 20 C; used only if the MJCF has no air_density numeric
+
+
+class AirDrag:
+    """Quadratic drag with a time-varying wind on the MJCF's ``aero:<body>`` bodies.
+
+    Attributes (after each :meth:`before_step`):
+        force: (n_bodies, 3) air force on each body (N, world frame).
+        wind_velocity: The wind vector at the current step (m/s).
+    """
+
+    def __init__(self, crane: CraneModel, wind: Wind | None = None, bodies=AERO_BODIES):
+        m = crane.model
+        self.bodies = tuple(b for b in bodies if _has(m, f"aero:{b}"))
+        if not self.bodies:
+            raise ModelError("no <numeric name=\"aero:<body>\" data=\"A C\"/> in the MJCF; the drag plugin needs "
+                             "a frontal area and a drag coefficient for trolley and spreader")
+        self.ids = np.array([m.body(b).id for b in self.bodies])
+        self.area = np.array([m.numeric(f"aero:{b}").data[0] for b in self.bodies])
+        self.cd = np.array([m.numeric(f"aero:{b}").data[1] for b in self.bodies])
+        rho = m.numeric("air_density").data[0] if _has(m, "air_density") else DEFAULT_AIR_DENSITY
+        self.rho = float(rho)
+        self.coef = 0.5 * self.rho * self.area * self.cd  # kg/m
+        self.inputs = InputTable([(wind or Wind()).as_array()])
+        self.force = np.zeros((len(self.ids), 3))
+        self.wind_velocity = self.inputs.values
+        self._v6 = np.zeros(6)
+        self._vrel = np.zeros(3)
+
+    def take_over(self, model: mujoco.MjModel) -> None:
+        """Nothing to switch off: the model loader already requires density = 0 and wind = 0."""
+
+    def reset(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        self.inputs.rewind()
+        self.force[:] = 0.0
+
+    def before_step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        w = self.inputs.evaluate(data.time)
+        v6, vrel = self._v6, self._vrel
+        for i, b in enumerate(self.ids):
+            # Velocity of the body's mass centre, world frame: [angular, linear].
+            mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_BODY, b, v6, 0)
+            np.subtract(v6[3:], w, out=vrel)
+            speed = np.sqrt(vrel @ vrel)
+            np.multiply(vrel, -self.coef[i] * speed, out=self.force[i])
+            data.xfrc_applied[b, :3] += self.force[i]
+
+
+def _has(m: mujoco.MjModel, numeric: str) -> bool:
+    try:
+        m.numeric(numeric)
+        return True
+    except KeyError:
+        return False

@@ -1,0 +1,169 @@
+"""Tension-only flexible cables whose rest length follows the drums and sheaves (eq. 10, 18-19, 31).
+
+Each cable segment is an MJCF spatial tendon between two sites (the paper's points 9..15). Its
+unstretched length is an affine function of the rotor angles, given by the routing map of the MJCF's
+``<custom><text name="routing:<cable>">`` entries::
+
+    L0 = L0_offset + G @ phi          (G[i, j] = sign * radius_j, radius = the rotor's cylinder geom)
+
+so a drum that winds in by ``dphi`` takes ``R dphi`` out of the free length of the cable that touches
+it, and a sheave moves ``R dphi`` of rope from one of its cables into the other; nothing else changes
+the rope's length. With stretch ``e = L - L0`` and stretch rate ``de = dL/dt - G @ dphi/dt`` the
+tension is eq. 10 with a Heaviside gate that also stops the damper from pushing::
+
+    F = max(0, k e + c de)   if e > 0   else 0,      k = EA / L0
+
+(``k`` depends on the free length, as the paper notes after eq. 32; ``EA = k_MJCF * L_MJCF``, the
+MJCF's stiffness at the MJCF's reference pose). The generalised force follows from the potential
+``EA e^2 / (2 L0)``::
+
+    qfrc = -J^T F                       on the bodies the tendon joins (J: MuJoCo's tendon Jacobian)
+    qfrc[rotors] += G^T (F + k e^2 / (2 L0))   on drums and sheaves (eq. 18-19, 31)
+
+The last term is the exact derivative of the potential through ``k(L0)``; it is 1e-6 of ``F`` here.
+MuJoCo's own tendon spring and damper (which the bare viewer uses) are switched off by
+:meth:`Cables.take_over` so the force is counted once.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from ..model import CABLES, CraneModel, ModelError, custom_text, rotor_radius_geom
+
+
+def routing_matrix(m: mujoco.MjModel, cables=CABLES) -> tuple[np.ndarray, list[str]]:
+    """The routing map G (cables x rotors, metres per radian) and the rotor body names, from the MJCF."""
+    rotors: list[str] = []
+    entries = []
+    for c in cables:
+        text = custom_text(m, f"routing:{c}")
+        if text is None:
+            raise ModelError(f"no <custom><text name=\"routing:{c}\" data=\"...\"/>: each cable needs its routing, "
+                             f"e.g. data=\"drum_left:-1 sheave_front_21:+1\" (see quay_crane.xml)")
+        row = []
+        for item in text.split():
+            body, _, sign = item.partition(":")
+            try:
+                s = float(sign)
+                m.body(body)
+            except (ValueError, KeyError):
+                raise ModelError(f"routing:{c}: bad entry {item!r}; expected body:sign with an existing rotor body "
+                                 f"and sign +1 or -1, e.g. drum_left:-1") from None
+            if s not in (-1.0, 1.0):
+                raise ModelError(f"routing:{c}: sign in {item!r} must be +1 or -1")
+            if m.body_jntnum[m.body(body).id] != 1 or m.jnt_type[m.body_jntadr[m.body(body).id]] != mujoco.mjtJoint.mjJNT_HINGE:
+                raise ModelError(f"routing:{c}: body {body!r} must have exactly one hinge joint (a drum or sheave)")
+            if body not in rotors:
+                rotors.append(body)
+            row.append((body, s))
+        entries.append(row)
+    G = np.zeros((len(cables), len(rotors)))
+    for i, row in enumerate(entries):
+        for body, s in row:
+            G[i, rotors.index(body)] += s * m.geom_size[rotor_radius_geom(m, body), 0]
+    return G, rotors
+
+
+class Cables:
+    """The eight cable segments: tension, payout, and reaction on drums and sheaves.
+
+    Attributes (after each :meth:`before_step`):
+        tension: Cable tensions F (N), never negative.
+        stretch: e = L - L0 (m); negative when slack.
+        rest_length: L0 (m).
+        slack_time: Accumulated time each cable has been slack (s).
+    """
+
+    def __init__(self, crane: CraneModel, names=CABLES):
+        m = crane.model
+        self.names = tuple(names)
+        self.ids = np.array([m.tendon(n).id for n in self.names])
+        n, nv = len(self.ids), m.nv
+        self.k_mjcf = m.tendon_stiffness[self.ids].copy()
+        self.c = m.tendon_damping[self.ids].copy()
+        self.EA = self.k_mjcf * m.tendon_length0[self.ids]  # N; stiffness at the MJCF pose's length
+        self.G, self.rotors = routing_matrix(m, self.names)
+        joints = [m.body_jntadr[m.body(b).id] for b in self.rotors]
+        self.rot_qadr = m.jnt_qposadr[joints].astype(int)
+        self.rot_dof = m.jnt_dofadr[joints].astype(int)
+        # Sparse tendon Jacobian -> dense (n x nv): flat positions of the cable rows' nonzeros.
+        src, dst = [], []
+        for i, t in enumerate(self.ids):
+            adr, nnz = m.ten_J_rowadr[t], m.ten_J_rownnz[t]
+            for k in range(adr, adr + nnz):
+                src.append(k)
+                dst.append(i * nv + m.ten_J_colind[k])
+        self._jsrc = np.array(src, dtype=int)
+        self._jdst = np.array(dst, dtype=int)
+        self._J = np.zeros((n, nv))
+        self.dt = float(m.opt.timestep)
+        self.L0_offset = np.zeros(n)
+        self.tension = np.zeros(n)
+        self.stretch = np.zeros(n)
+        self.rest_length = np.zeros(n)
+        self.slack_time = np.zeros(n)
+        self.min_tension = np.full(n, np.inf)
+        self.max_tension = np.zeros(n)
+        self._rate = np.zeros(n)
+        self._k = np.zeros(n)
+        self._tmp = np.zeros(n)
+        self._q = np.zeros(nv)
+        self._rotq = np.zeros(len(self.rotors))
+
+    def take_over(self, model: mujoco.MjModel) -> None:
+        """Switch MuJoCo's two-way tendon spring/damper off for the cables; this plugin's replace them."""
+        model.tendon_stiffness[self.ids] = 0.0
+        model.tendon_damping[self.ids] = 0.0
+
+    def reset(self, model: mujoco.MjModel, data: mujoco.MjData, rest_length: np.ndarray | None = None) -> None:
+        """Set the cables' unstretched lengths at the current rotor angles (default: current lengths)."""
+        L0 = data.ten_length[self.ids].copy() if rest_length is None else np.asarray(rest_length, float)
+        self.L0_offset[:] = L0 - self.G @ data.qpos[self.rot_qadr]
+        self.slack_time[:] = 0.0
+        self.min_tension[:] = np.inf
+        self.max_tension[:] = 0.0
+
+    def rest_length_for_tension(self, length: np.ndarray, tension: np.ndarray) -> np.ndarray:
+        """The unstretched length that carries ``tension`` (N) at ``length`` (m): T = EA (L - L0) / L0."""
+        return self.EA * length / (self.EA + tension)
+
+    def compute(self, data: mujoco.MjData) -> None:
+        """Tensions from the current positions and velocities (no forces applied)."""
+        phi = data.qpos[self.rot_qadr]
+        L0 = self.rest_length
+        np.dot(self.G, phi, out=L0)
+        L0 += self.L0_offset
+        e = self.stretch
+        np.subtract(data.ten_length[self.ids], L0, out=e)
+        rate = self._rate
+        np.dot(self.G, data.qvel[self.rot_dof], out=rate)
+        np.subtract(data.ten_velocity[self.ids], rate, out=rate)
+        k = self._k
+        np.divide(self.EA, L0, out=k)
+        F = self.tension
+        np.multiply(k, e, out=F)
+        np.multiply(self.c, rate, out=self._tmp)
+        F += self._tmp
+        np.maximum(F, 0.0, out=F)
+        F[e <= 0.0] = 0.0
+
+    def before_step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        self.compute(data)
+        F, e = self.tension, self.stretch
+        self.slack_time += (e <= 0.0) * self.dt
+        np.minimum(self.min_tension, F, out=self.min_tension)
+        np.maximum(self.max_tension, F, out=self.max_tension)
+        J = self._J
+        J.flat[self._jdst] = data.ten_J[self._jsrc]
+        np.dot(F, J, out=self._q)
+        data.qfrc_applied -= self._q
+        # Rotor reaction, with the exact d(potential)/d(L0) term of k = EA / L0.
+        np.multiply(e, e, out=self._tmp)
+        self._tmp *= self._k
+        self._tmp /= 2.0 * self.rest_length
+        self._tmp *= F > 0.0
+        self._tmp += F
+        np.dot(self._tmp, self.G, out=self._rotq)
+        data.qfrc_applied[self.rot_dof] += self._rotq

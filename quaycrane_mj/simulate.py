@@ -1,0 +1,306 @@
+"""The step loop: scenario inputs -> model + plugins -> MuJoCo stepping -> recorded channels.
+
+One step is ``mj_step1`` (positions, velocities, tendon lengths and Jacobians), the plugins'
+``before_step`` (forces from that state), ``mj_step2`` (actuation, acceleration, integration).
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+import time as _time
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from . import __version__
+from .commands import MotorCommand, Wind
+from .model import MOTORS, CraneModel, ModelError, load
+from .plugins import AirDrag, AsynchronousMotors, Cables, RailExcitation
+from .recording import Recorder
+from .statics import InitialState, equilibrium
+
+#: Parameters of the plugins themselves (not MJCF fields) that ``parameters:`` may set.
+PLUGIN_PARAMETERS = {
+    "rail.amplitude": (0.0, "m", "height amplitude of the rail profile Z(y) under the wheels (eq. 14-15; 0: off)"),
+    "rail.wavelength": (0.5, "m", "wavelength of the rail profile along Y"),
+}
+
+#: A dof moving faster than this (m/s or rad/s) has run away: nothing in the crane comes near it.
+RUNAWAY_SPEED = 1.0e4
+
+
+class SimulationError(RuntimeError):
+    """The simulation diverged or MuJoCo warned; the message names the time and the likely cause."""
+
+    def __init__(self, message: str, time: float):
+        super().__init__(message)
+        self.time = time
+
+
+@dataclasses.dataclass(frozen=True)
+class StabilityEstimate:
+    """The stiffest mode of the model and the largest explicit time step that resolves it.
+
+    Attributes:
+        omega: Its angular frequency (rad/s), from the diagonal of stiffness over inertia.
+        element: What it is (e.g. ``motor_hoist_left on pulley_11``).
+        max_timestep: 2 / omega (s), the semi-implicit Euler stability limit for that mode.
+    """
+
+    omega: float
+    element: str
+    max_timestep: float
+
+
+def stability_estimate(model: mujoco.MjModel, data: mujoco.MjData, cables: Cables,
+                       motors: AsynchronousMotors) -> StabilityEstimate:
+    """Estimate the stiffest mode: every spring's k (dL/dq)^2 against the joint-space inertia diagonal.
+
+    Springs counted: cables (tendon Jacobian and routing map), MuJoCo's fixed tendons (belts, wheels)
+    and the motors' electromagnetic stiffness U^2 C (eq. 1 rings as a spring at frequencies >> d).
+    """
+    M = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, M)
+    Mdiag = np.maximum(np.diag(M), 1e-300)
+    best = (0.0, "")
+    Jd = np.zeros((len(cables.ids), model.nv))
+    Jd.flat[cables._jdst] = data.ten_J[cables._jsrc]
+    Jd[:, cables.rot_dof] -= cables.G
+    k_c = cables.EA / np.maximum(data.ten_length[cables.ids], 1e-9)
+    for i, name in enumerate(cables.names):
+        w = np.sqrt(k_c[i] * Jd[i] ** 2 / Mdiag)
+        j = int(np.argmax(w))
+        best = max(best, (float(w[j]), f"cable {name} on dof {j}"))
+    for t in range(model.ntendon):
+        if model.tendon_type[t] != mujoco.mjtTendon.mjTENDON_FIXED or model.tendon_stiffness[t] == 0:
+            continue
+        for k in range(model.tendon_adr[t], model.tendon_adr[t] + model.tendon_num[t]):
+            dof = model.jnt_dofadr[model.wrap_objid[k]]
+            w = math.sqrt(model.tendon_stiffness[t] * model.wrap_prm[k] ** 2 / Mdiag[dof])
+            best = max(best, (w, f"{model.tendon(t).name} on {model.joint(model.wrap_objid[k]).name}"))
+    for i, a in enumerate(motors.ids):
+        dof = model.jnt_dofadr[model.actuator_trnid[a, 0]]
+        w = math.sqrt(motors.gear[i] ** 2 * motors.C[i] / Mdiag[dof])
+        best = max(best, (w, f"{motors.names[i]} (U^2 C = {motors.gear[i] ** 2 * motors.C[i]:.4g} N m/rad) on "
+                             f"{model.joint(model.actuator_trnid[a, 0]).name}"))
+    omega, element = best
+    return StabilityEstimate(omega=omega, element=element, max_timestep=2.0 / omega if omega > 0 else math.inf)
+
+
+@dataclasses.dataclass(frozen=True)
+class SimResult:
+    """A finished run: named channels sampled at ``record_rate``, and what produced them.
+
+    Attributes:
+        channels: Name -> 1-D array, all the same length; ``channels["time"]`` is the sample time (s).
+        units: Name -> SI unit.
+        info: Run metadata: versions, MJCF path and hash, timestep, the resolved inputs, the initial
+            state, slack time and tension extremes per cable, wall time.
+    """
+
+    channels: Mapping[str, np.ndarray]
+    units: Mapping[str, str]
+    info: Mapping[str, object]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.channels[name]
+        except KeyError:
+            raise KeyError(f"no channel {name!r}; channels are: {', '.join(self.channels)}") from None
+
+    @property
+    def time(self) -> np.ndarray:
+        return self.channels["time"]
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self.channels)
+
+
+def _steps(duration: float, dt: float, what: str) -> int:
+    n = duration / dt
+    if abs(n - round(n)) > 1e-6 * max(1.0, n):
+        raise ValueError(f"{what} = {duration} s is not a whole number of time steps of {dt} s")
+    return int(round(n))
+
+
+def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float | None = None,
+             record_rate: float = 1000.0, payload_mass: float | None = None,
+             spreader_height: float | None = None, spreader_offset: Sequence[float] = (0.0, 0.0, 0.0),
+             spreader_velocity: Sequence[float] = (0.0, 0.0, 0.0),
+             motors: Mapping[str, MotorCommand] | None = None, wind: Wind | Sequence[float] | None = None,
+             parameters: Mapping[str, float] | None = None,
+             progress: Callable[[float, float], None] | None = None,
+             frame_rate: float | None = None,
+             on_frame: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None,
+             check_stability: bool = True) -> SimResult:
+    """Run one hoist scenario and return its recorded channels.
+
+    Args:
+        model: An MJCF path (e.g. ``mjcf/scaled_prototype/scene.xml``) or a :class:`CraneModel`.
+        duration: Simulated time (s), > 0.
+        timestep: Integration step (s); None takes the MJCF's ``<option timestep>``.
+        record_rate: Samples per second of the recorded channels (Hz); 1/record_rate must be a whole
+            number of time steps.
+        payload_mass: Spreader + container + sheaves (kg); None keeps the MJCF's (Table 1: 0.765).
+        spreader_height: Initial height of the spreader's mass centre (m); None keeps the MJCF's.
+        spreader_offset: Initial displacement (m, world X, Y, Z) from the spreader's rest position
+            under the trolley; the spreader is released from rest there.
+        spreader_velocity: Initial linear velocity of the spreader (m/s, world frame).
+        motors: Motor name -> :class:`MotorCommand`; motors not named stay parked (brake on).
+        wind: A :class:`Wind`, or a constant wind vector (m/s).
+        parameters: Overrides of MJCF values (see :func:`quaycrane_mj.model.parameter_table`) and of
+            :data:`PLUGIN_PARAMETERS`.
+        progress: Called as ``progress(t, duration)`` about a hundred times during the run.
+        frame_rate: Rate (Hz) at which to call ``on_frame`` with the running simulation.
+        on_frame: ``on_frame(model, data)``, e.g. a renderer grabbing a video frame.
+        check_stability: Refuse a time step above the stiffest mode's explicit stability limit.
+
+    Returns:
+        The :class:`SimResult`.
+
+    Raises:
+        ValueError: An argument is invalid (the message names it and the fix).
+        ModelError: The MJCF lacks what the simulator needs, or an override is invalid.
+        SimulationError: The run diverged; the message names the time and the likely cause.
+    """
+    wall0 = _time.perf_counter()
+    params = dict(parameters or {})
+    plugin_params = {k: float(params.pop(k, v[0])) for k, v in PLUGIN_PARAMETERS.items()}
+    crane = model if isinstance(model, CraneModel) else load(model, parameters=params, payload_mass=payload_mass)
+    if isinstance(model, CraneModel) and (params or payload_mass is not None):
+        raise ValueError("parameters and payload_mass apply when loading: pass an MJCF path, or give them to "
+                         "quaycrane_mj.model.load()")
+    m = copy.copy(crane.model)  # plugins take over elements of their own copy
+    if not (duration > 0 and math.isfinite(duration)):
+        raise ValueError(f"duration = {duration!r}: must be a positive number of seconds, e.g. 10.0")
+    dt = float(m.opt.timestep if timestep is None else timestep)
+    if not (dt > 0 and math.isfinite(dt)):
+        raise ValueError(f"timestep = {timestep!r}: must be a positive number of seconds, e.g. 1.0e-5")
+    m.opt.timestep = dt
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET  # a blow-up must surface, not reset
+    if not (record_rate > 0 and math.isfinite(record_rate)):
+        raise ValueError(f"record_rate = {record_rate!r}: must be a positive rate in Hz, e.g. 1000")
+    nsteps = _steps(duration, dt, "duration")
+    every = _steps(1.0 / record_rate, dt, "1 / record_rate")
+    if every < 1:
+        raise ValueError(f"record_rate = {record_rate} Hz is faster than the time step {dt} s allows")
+    if isinstance(wind, Wind) or wind is None:
+        wind_model = wind or Wind()
+    else:
+        wind_model = Wind.constant(wind)
+    offset = tuple(float(x) for x in spreader_offset)
+    vel = tuple(float(x) for x in spreader_velocity)
+    if len(offset) != 3 or len(vel) != 3:
+        raise ValueError("spreader_offset and spreader_velocity are 3-vectors (m, m/s; world X, Y, Z)")
+    commands = dict(motors or {})
+    height = float(m.body_pos[crane.spreader_body, 2] if spreader_height is None else spreader_height)
+
+    # Plugins, constructed on the run's model copy, then given their elements.
+    crane_run = dataclasses.replace(crane, model=m)
+    motor = AsynchronousMotors(crane_run, commands)
+    cables = Cables(crane_run)
+    drag = AirDrag(crane_run, wind_model)
+    plugins: list = [motor, cables, drag]
+    if plugin_params["rail.amplitude"] != 0.0:
+        plugins.append(RailExcitation(crane_run, amplitude=plugin_params["rail.amplitude"],
+                                      wavelength=plugin_params["rail.wavelength"]))
+    for p in plugins:
+        p.take_over(m)
+
+    d = mujoco.MjData(m)
+    init: InitialState = equilibrium(crane_run, m, d, cables, motor, height=height, offset=offset)
+    stab = stability_estimate(m, d, cables, motor)
+    if check_stability and dt > stab.max_timestep:
+        raise ValueError(f"timestep = {dt:g} s is too large: the stiffest mode, {stab.element}, rings at "
+                         f"{stab.omega:.4g} rad/s and needs timestep < 2/omega = {stab.max_timestep:.3g} s "
+                         f"(e.g. timestep: 1.0e-5)")
+    free = m.body_jntadr[crane.spreader_body]
+    d.qvel[m.jnt_dofadr[free]:m.jnt_dofadr[free] + 3] = vel
+    d.time = 0.0
+    motor.reset(m, d, torque=init.motor_torque)
+    cables.reset(m, d, rest_length=init.rest_length)
+    for p in plugins[2:]:
+        p.reset(m, d)
+
+    n_samples = nsteps // every + 1
+    rec = Recorder(crane_run, cables, drag, n_samples)
+    frame_every = None
+    if on_frame is not None:
+        if not (frame_rate and frame_rate > 0):
+            raise ValueError(f"frame_rate = {frame_rate!r}: give a positive rate (Hz) with on_frame")
+        frame_every = max(1, int(round(1.0 / (frame_rate * dt))))
+    progress_every = max(every, (nsteps // 100) // every * every) if progress else None
+
+    step1, step2 = mujoco.mj_step1, mujoco.mj_step2
+    qfrc, xfrc = d.qfrc_applied, d.xfrc_applied
+    hooks = [p.before_step for p in plugins]
+    warn0 = np.array([w.number for w in d.warning])
+    next_rec, next_frame = 0, 0
+    for i in range(nsteps + 1):
+        step1(m, d)
+        qfrc[:] = 0.0
+        xfrc[:] = 0.0
+        for h in hooks:
+            h(m, d)
+        if i == next_rec:
+            _check(m, d, warn0, stab, dt)
+            rec.record(d)
+            next_rec += every
+            if progress_every and i % progress_every == 0:
+                progress(d.time, duration)
+        if frame_every is not None and i == next_frame:
+            on_frame(m, d)
+            next_frame += frame_every
+        if i == nsteps:
+            break
+        step2(m, d)
+    if progress:
+        progress(duration, duration)
+
+    info = {
+        "quaycrane_mj_version": __version__,
+        "mujoco_version": mujoco.__version__,
+        "numpy_version": np.__version__,
+        "model": str(crane.path),
+        "model_sha256": crane.sha256,
+        "timestep": dt,
+        "duration": duration,
+        "record_rate": record_rate,
+        "integrator": mujoco.mjtIntegrator(m.opt.integrator).name,
+        "payload_mass": crane.payload_mass,
+        "spreader_height": height,
+        "spreader_offset": list(offset),
+        "spreader_velocity": list(vel),
+        "parameters": {**crane.overrides, **plugin_params},
+        "motors": {n: dataclasses.asdict(commands[n]) if n in commands else "parked" for n in MOTORS},
+        "wind": [list(map(float, r)) for r in wind_model.as_array()],
+        "initial_tension": dict(zip(cables.names, init.tension.tolist())),
+        "initial_motor_torque": dict(zip(motor.names, init.motor_torque.tolist())),
+        "initial_hand_force": init.hand_force.tolist(),
+        "slack_time": dict(zip(cables.names, cables.slack_time.tolist())),
+        "min_tension": dict(zip(cables.names, cables.min_tension.tolist())),
+        "max_tension": dict(zip(cables.names, cables.max_tension.tolist())),
+        "stability": dataclasses.asdict(stab),
+        "wall_time": _time.perf_counter() - wall0,
+    }
+    return SimResult(channels=rec.channels(), units=rec.units, info=info)
+
+
+def _check(m: mujoco.MjModel, d: mujoco.MjData, warn0: np.ndarray, stab: StabilityEstimate, dt: float) -> None:
+    """Stop a diverging run with a message naming the time and the likely cause."""
+    finite = np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all() and np.isfinite(d.act).all()
+    vmax = float(np.abs(d.qvel).max()) if finite else math.inf
+    warned = [mujoco.mjtWarning(k).name for k, w in enumerate(d.warning) if w.number > warn0[k]]
+    if finite and vmax < RUNAWAY_SPEED and not warned:
+        return
+    what = ("non-finite state (NaN/Inf)" if not finite else f"MuJoCo warning {', '.join(warned)}" if warned
+            else f"runaway speed {vmax:.3g} (m/s or rad/s) at dof {int(np.argmax(np.abs(d.qvel)))}")
+    cause = (f"time step {dt:g} s against the stiffest mode, {stab.element} at {stab.omega:.4g} rad/s "
+             f"(explicit limit {stab.max_timestep:.3g} s): try a smaller timestep" if dt > 0.5 * stab.max_timestep
+             else "an unstable input: check the motor commands, the wind and the overridden parameters")
+    raise SimulationError(f"simulation diverged at t = {d.time:.6g} s: {what}. Likely cause: {cause}", d.time)

@@ -1,0 +1,163 @@
+"""The initial state: the crane at rest with the spreader at the requested pose.
+
+With cables of k = 1e6 N/m a micrometre of mismatch is a newton of tension, so the initial state is
+computed, not guessed:
+
+1. The spreader is placed at the requested height and offset (level). Cables that share a sheave
+   carry one tension (frictionless sheaves at rest); the rope tensions and a horizontal "hand" force
+   at the mass centre are solved from the spreader's six equilibrium equations. The hand force is
+   zero for a spreader hanging at its equilibrium; with an initial offset it is the pendulum's
+   restoring force, released at t = 0.
+2. With those tensions, the trolley (wheel springs), the drums and pulleys (belts) and the motor
+   torques are solved for static equilibrium by Newton's method on MuJoCo's own force balance.
+3. Each cable's unstretched length is then chosen so that it carries its tension at its length.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+
+import mujoco
+import numpy as np
+
+from .model import CraneModel, ModelError
+from .plugins.cable import Cables
+from .plugins.motor import AsynchronousMotors
+
+
+@dataclasses.dataclass(frozen=True)
+class InitialState:
+    """What :func:`equilibrium` found.
+
+    Attributes:
+        tension: Cable tensions (N), in the cable plugin's order.
+        rest_length: Unstretched cable lengths (m) that carry them.
+        motor_torque: Shaft torques (N m) that hold the load, per motor.
+        hand_force: Horizontal force (N, world X and Y) that would hold the spreader at its initial
+            pose; zero when it hangs at equilibrium.
+    """
+
+    tension: np.ndarray
+    rest_length: np.ndarray
+    motor_torque: np.ndarray
+    hand_force: np.ndarray
+
+
+def _rope_groups(cables: Cables) -> list[list[int]]:
+    """Cables joined through a sheave (a rotor in two cables' routing that is not a drum) share a tension."""
+    parent = list(range(len(cables.names)))
+
+    def find(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for j, rotor in enumerate(cables.rotors):
+        users = np.flatnonzero(cables.G[:, j])
+        if rotor.startswith("sheave_"):
+            for u in users[1:]:
+                parent[find(u)] = find(users[0])
+    groups: dict[int, list[int]] = {}
+    for i in range(len(parent)):
+        groups.setdefault(find(i), []).append(i)
+    return list(groups.values())
+
+
+def equilibrium(crane: CraneModel, model: mujoco.MjModel, data: mujoco.MjData, cables: Cables,
+                motors: AsynchronousMotors, *, height: float, offset=(0.0, 0.0, 0.0)) -> InitialState:
+    """Put ``data`` in static equilibrium with the spreader's mass centre at ``height`` (+ ``offset``).
+
+    ``model`` must already be taken over by the plugins (native cable springs and motor bias off).
+    On return ``data.qpos`` holds the equilibrium; velocities are zero.
+
+    Raises:
+        ModelError: A cable would have to push, or the crane side cannot be balanced.
+    """
+    m, d = model, data
+    mujoco.mj_resetData(m, d)
+    sp = crane.spreader_body
+    free = m.body_jntadr[sp]
+    qa, da = m.jnt_qposadr[free], m.jnt_dofadr[free]
+    x0, y0 = m.body_pos[sp, 0], m.body_pos[sp, 1]
+    d.qpos[qa:qa + 3] = (x0 + offset[0], y0 + offset[1], height + offset[2])
+    d.qpos[qa + 3:qa + 7] = (1.0, 0.0, 0.0, 0.0)
+    mujoco.mj_forward(m, d)
+
+    # --- 1. rope tensions on the spreader -------------------------------------------------------
+    groups = _rope_groups(cables)
+    n = len(cables.names)
+    Jd = np.zeros((n, m.nv))
+    Jd.flat[cables._jdst] = d.ten_J[cables._jsrc]
+    sdofs = np.arange(da, da + 6)
+    # Generalised force on the spreader's 6 dofs from a unit tension in each rope group: -J^T.
+    A = np.zeros((6, len(groups) + 2))
+    for g, members in enumerate(groups):
+        A[:, g] = -Jd[members][:, sdofs].sum(axis=0)
+    A[0, -2] = 1.0  # hand force X at the body origin (mass centre)
+    A[1, -1] = 1.0  # hand force Y
+    # Gravity on the spreader subtree (qfrc_bias at rest is -gravity's generalised force).
+    b = d.qfrc_bias[sdofs].copy()
+    sol, *_ = np.linalg.lstsq(A, b, rcond=None)
+    resid = np.abs(A @ sol - b).max()
+    weight = crane.payload_mass * abs(m.opt.gravity[2])
+    if resid > 1e-9 * max(weight, 1.0):
+        warnings.warn(f"the spreader cannot hang level at height {height} m with this cable geometry "
+                      f"(unbalanced {resid:.3g} N or N m): it will tilt and swing from t = 0", stacklevel=3)
+    tension = np.zeros(n)
+    for g, members in enumerate(groups):
+        tension[members] = sol[g]
+    if np.any(tension <= 0):
+        bad = cables.names[int(np.argmin(tension))]
+        raise ModelError(f"at the initial pose (height {height} m, offset {list(offset)}) cable {bad} would have to "
+                         f"push ({tension.min():.3g} N): move the spreader under the trolley's cable points")
+    hand = sol[-2:].copy()
+
+    # --- 2. crane side: trolley, rotors and motor torques ---------------------------------------
+    # Unknowns: every hinge/slide dof outside the spreader subtree, except the motors' shafts, whose
+    # angles stay 0 while the motors' torques take their place.
+    spreader_dofs = set(range(da, da + 6))
+    for b_ in range(m.nbody):
+        if m.body_rootid[b_] == sp and m.body_jntnum[b_]:
+            spreader_dofs.add(int(m.jnt_dofadr[m.body_jntadr[b_]]))
+    motor_dofs = [int(m.jnt_dofadr[m.actuator_trnid[a, 0]]) for a in motors.ids]
+    crane_dofs = [i for i in range(m.nv) if i not in spreader_dofs]
+    free_dofs = [i for i in crane_dofs if i not in motor_dofs]
+    # Sheaves balance by the equal rope tensions; their dofs are in spreader_dofs.
+
+    def residual(x):
+        for i, dof in enumerate(free_dofs):
+            d.qpos[m.jnt_qposadr[m.dof_jntid[dof]]] = x[i]
+        d.act[motors.act_adr] = x[len(free_dofs):]
+        d.qvel[:] = 0.0
+        mujoco.mj_forward(m, d)
+        Jd.flat[cables._jdst] = d.ten_J[cables._jsrc]
+        f = d.qfrc_passive + d.qfrc_actuator - d.qfrc_bias - tension @ Jd
+        f[cables.rot_dof] += tension @ cables.G
+        return f[crane_dofs].copy()
+
+    x = np.zeros(len(free_dofs) + len(motors.ids))
+    scale = np.ones_like(x)
+    for _ in range(6):
+        r = residual(x)
+        if np.abs(r).max() < 1e-10:
+            break
+        K = np.zeros((len(crane_dofs), x.size))
+        for j in range(x.size):
+            h = 1e-7 * scale[j]
+            xp = x.copy()
+            xp[j] += h
+            K[:, j] = (residual(xp) - r) / h
+        x -= np.linalg.lstsq(K, r, rcond=None)[0]
+    r = residual(x)
+    if np.abs(r).max() > 1e-6:
+        raise ModelError(f"could not find the crane's static equilibrium (residual {np.abs(r).max():.3g}); "
+                         f"check that every dof outside the spreader has a spring (belts, wheel tendons)")
+    torque = x[len(free_dofs):].copy()
+
+    # --- 3. rest lengths ----------------------------------------------------------------------
+    L = d.ten_length[cables.ids].copy()
+    rest = cables.rest_length_for_tension(L, tension)
+    d.qvel[:] = 0.0
+    return InitialState(tension=tension, rest_length=rest, motor_torque=torque, hand_force=hand)
