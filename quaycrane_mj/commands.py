@@ -11,6 +11,7 @@ import dataclasses
 from collections.abc import Sequence
 
 import numpy as np
+from numba import njit
 
 
 def _as_series(points, width: int, what: str) -> np.ndarray:
@@ -80,11 +81,30 @@ class Wind:
         return _as_series(self.series, 3, "wind.velocity")
 
 
+@njit(cache=True)
+def evaluate_table(t, knots, table, slope, cursor, out):
+    """Write every input's value at time ``t`` into ``out``; ``cursor[0]`` is the current segment.
+
+    Times must not decrease between rewinds (``cursor[0] = 0``): the cursor only moves forward.
+    """
+    i = cursor[0]
+    while i + 1 < knots.size and t >= knots[i + 1]:
+        i += 1
+    cursor[0] = i
+    dt = t - knots[i]
+    if dt < 0.0:
+        dt = 0.0
+    for j in range(out.size):
+        out[j] = table[i, j] + slope[i, j] * dt
+
+
 class InputTable:
     """All piecewise-linear inputs on one merged breakpoint grid, evaluated with a moving cursor.
 
     ``evaluate(t)`` writes every input's value at time ``t`` into the preallocated ``values`` array.
     Times must be visited in non-decreasing order between :meth:`rewind` calls (the step loop does).
+    The arrays (``knots``, ``table``, ``slope``, ``cursor``, ``values``) are what the compiled
+    engine passes to :func:`evaluate_table`.
     """
 
     def __init__(self, series: Sequence[np.ndarray]):
@@ -101,19 +121,11 @@ class InputTable:
             slope[:-1] = np.diff(self.table, axis=0) / dt[:, None]
         self.slope = slope
         self.values = self.table[0].copy()
-        self._i = 0
-        self._next = knots[1] if knots.size > 1 else np.inf
+        self.cursor = np.zeros(1, dtype=np.int64)
 
     def rewind(self) -> None:
-        self._i = 0
-        self._next = self.knots[1] if self.knots.size > 1 else np.inf
+        self.cursor[0] = 0
 
     def evaluate(self, t: float) -> np.ndarray:
-        while t >= self._next:
-            self._i += 1
-            self._next = self.knots[self._i + 1] if self._i + 1 < self.knots.size else np.inf
-        i = self._i
-        dt = max(t - self.knots[i], 0.0)
-        np.multiply(self.slope[i], dt, out=self.values)
-        self.values += self.table[i]
+        evaluate_table(t, self.knots, self.table, self.slope, self.cursor, self.values)
         return self.values

@@ -19,14 +19,46 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+from numba import njit
 
 from .model import MOTORS, CraneModel, rotor_bodies
 from .plugins.aero import AirDrag
 from .plugins.cable import Cables
 
 
+@njit(cache=True)
+def snapshot_kernel(row, t, qpos, qvel, act, actuator_velocity, tension, force, wind):
+    """Copy the raw state into one preallocated row: [t, qpos, qvel, act, actuator_velocity, tension,
+    force (flattened), wind]. Named channels are derived from these rows after the run."""
+    k = 0
+    row[k] = t
+    k += 1
+    for i in range(qpos.size):
+        row[k] = qpos[i]
+        k += 1
+    for i in range(qvel.size):
+        row[k] = qvel[i]
+        k += 1
+    for i in range(act.size):
+        row[k] = act[i]
+        k += 1
+    for i in range(actuator_velocity.size):
+        row[k] = actuator_velocity[i]
+        k += 1
+    for i in range(tension.size):
+        row[k] = tension[i]
+        k += 1
+    for i in range(force.shape[0]):
+        for j in range(3):
+            row[k] = force[i, j]
+            k += 1
+    for i in range(wind.size):
+        row[k] = wind[i]
+        k += 1
+
+
 class Recorder:
-    """Samples the state and the plugins' outputs into ``buffer[row]``.
+    """Samples the raw state and the plugins' outputs into ``buffer[row]``; names them afterwards.
 
     Args:
         crane: The crane (names are resolved here, once).
@@ -37,81 +69,77 @@ class Recorder:
     def __init__(self, crane: CraneModel, cables: Cables, drag: AirDrag, n_samples: int):
         m = crane.model
         self.cables, self.drag = cables, drag
-        names, units = ["time"], ["s"]
-        self._qpos_idx, self._qvel_idx, self._qpos_col, self._qvel_col = [], [], [], []
-
-        def add(name, unit):
-            names.append(name)
-            units.append(unit)
-            return len(names) - 1
-
-        def qpos(joint, name, unit, offset=0.0):
-            self._qpos_idx.append(crane.joint_qpos(joint))
-            self._qpos_col.append(add(name, unit))
-            self._qpos_off.append(offset)
-
-        def qvel(dof, name, unit):
-            self._qvel_idx.append(dof)
-            self._qvel_col.append(add(name, unit))
-
-        self._qpos_off: list[float] = []
-        tb = m.body("trolley").id
-        qpos("trolley_travel", "trolley_y", "m", m.body_pos[tb, 1])
-        qpos("trolley_vertical", "trolley_z", "m", m.body_pos[tb, 2])
-        qpos("trolley_pitch", "trolley_pitch", "rad")
-        qvel(crane.joint_dof("trolley_travel"), "trolley_vy", "m/s")
-        qvel(crane.joint_dof("trolley_vertical"), "trolley_vz", "m/s")
-        sp = crane.spreader_body
-        free = m.body_jntadr[sp]
-        self._sp_q, self._sp_v = int(m.jnt_qposadr[free]), int(m.jnt_dofadr[free])
-        self._sp_pos = [add(f"spreader_{a}", "m") for a in "xyz"]
-        self._sp_vel = [add(f"spreader_v{a}", "m/s") for a in "xyz"]
-        self._sp_ang = [add(f"spreader_{a}", "rad") for a in ("roll", "pitch", "yaw")]
-        self._act_adr = np.array([m.actuator_actadr[m.actuator(n).id] for n in MOTORS])
-        self._act_ids = np.array([m.actuator(n).id for n in MOTORS])
-        self._mot_tau = [add(f"{n}_torque", "N m") for n in MOTORS]
-        self._mot_w = [add(f"{n}_speed", "rad/s") for n in MOTORS]
-        for r in rotor_bodies(m):
-            qvel(int(m.jnt_dofadr[m.body_jntadr[m.body(r).id]]), f"{r}_speed", "rad/s")
-        self._ten = [add(f"{c}_tension", "N") for c in cables.names]
-        self._sp_drag_row = drag.bodies.index("spreader") if "spreader" in drag.bodies else None
-        self._air = [add(f"spreader_air_force_{a}", "N") for a in "xyz"]
-        self._wind = [add(f"wind_{a}", "m/s") for a in "xyz"]
-        self.names = tuple(names)
-        self.units = dict(zip(names, units))
-        self.buffer = np.zeros((n_samples, len(names)))
-        self._qpos_idx = np.array(self._qpos_idx)
-        self._qpos_col = np.array(self._qpos_col)
-        self._qpos_off = np.array(self._qpos_off)
-        self._qvel_idx = np.array(self._qvel_idx)
-        self._qvel_col = np.array(self._qvel_col)
+        nq, nv, na, nu = m.nq, m.nv, m.na, m.nu
+        o_q = 1
+        o_v = o_q + nq
+        o_a = o_v + nv
+        o_u = o_a + na
+        o_t = o_u + nu
+        o_f = o_t + len(cables.names)
+        o_w = o_f + 3 * len(drag.bodies)
+        width = o_w + 3
+        self.buffer = np.zeros((n_samples, width))
         self.rows = 0
+        # (name, unit, column in the raw row, offset added)
+        spec: list[tuple[str, str, int, float]] = [("time", "s", 0, 0.0)]
+        tb = m.body("trolley").id
+        spec.append(("trolley_y", "m", o_q + crane.joint_qpos("trolley_travel"), float(m.body_pos[tb, 1])))
+        spec.append(("trolley_z", "m", o_q + crane.joint_qpos("trolley_vertical"), float(m.body_pos[tb, 2])))
+        spec.append(("trolley_pitch", "rad", o_q + crane.joint_qpos("trolley_pitch"), 0.0))
+        spec.append(("trolley_vy", "m/s", o_v + crane.joint_dof("trolley_travel"), 0.0))
+        spec.append(("trolley_vz", "m/s", o_v + crane.joint_dof("trolley_vertical"), 0.0))
+        free = m.body_jntadr[crane.spreader_body]
+        sq, sv = int(m.jnt_qposadr[free]), int(m.jnt_dofadr[free])
+        for i, a in enumerate("xyz"):
+            spec.append((f"spreader_{a}", "m", o_q + sq + i, 0.0))
+        for i, a in enumerate("xyz"):
+            spec.append((f"spreader_v{a}", "m/s", o_v + sv + i, 0.0))
+        self._quat_col = o_q + sq + 3
+        self._rpy_at = len(spec)
+        for n in MOTORS:
+            a = m.actuator(n).id
+            spec.append((f"{n}_torque", "N m", o_a + int(m.actuator_actadr[a]), 0.0))
+        for n in MOTORS:
+            spec.append((f"{n}_speed", "rad/s", o_u + m.actuator(n).id, 0.0))
+        for r in rotor_bodies(m):
+            spec.append((f"{r}_speed", "rad/s", o_v + int(m.jnt_dofadr[m.body_jntadr[m.body(r).id]]), 0.0))
+        for i, c in enumerate(cables.names):
+            spec.append((f"{c}_tension", "N", o_t + i, 0.0))
+        if "spreader" in drag.bodies:
+            k = drag.bodies.index("spreader")
+            for i, a in enumerate("xyz"):
+                spec.append((f"spreader_air_force_{a}", "N", o_f + 3 * k + i, 0.0))
+        for i, a in enumerate("xyz"):
+            spec.append((f"wind_{a}", "m/s", o_w + i, 0.0))
+        self._spec = spec
+        names = [s_[0] for s_ in spec]
+        names[self._rpy_at:self._rpy_at] = ["spreader_roll", "spreader_pitch", "spreader_yaw"]
+        self.names = tuple(names)
+        units = {s_[0]: s_[1] for s_ in spec}
+        units.update(spreader_roll="rad", spreader_pitch="rad", spreader_yaw="rad")
+        self.units = {n: units[n] for n in self.names}
 
     def record(self, data: mujoco.MjData) -> None:
-        row = self.buffer[self.rows]
-        row[0] = data.time
-        row[self._qpos_col] = data.qpos[self._qpos_idx] + self._qpos_off
-        row[self._qvel_col] = data.qvel[self._qvel_idx]
-        q = self._sp_q
-        row[self._sp_pos] = data.qpos[q:q + 3]
-        row[self._sp_vel] = data.qvel[self._sp_v:self._sp_v + 3]
-        row[self._sp_ang] = quat_to_rpy(data.qpos[q + 3:q + 7])
-        row[self._mot_tau] = data.act[self._act_adr]
-        row[self._mot_w] = data.actuator_velocity[self._act_ids]
-        row[self._ten] = self.cables.tension
-        if self._sp_drag_row is not None:
-            row[self._air] = self.drag.force[self._sp_drag_row]
-        row[self._wind] = self.drag.wind_velocity
+        snapshot_kernel(self.buffer[self.rows], data.time, data.qpos, data.qvel, data.act, data.actuator_velocity,
+                        self.cables.tension, self.drag.force, self.drag.wind_velocity)
         self.rows += 1
 
     def channels(self) -> dict[str, np.ndarray]:
-        """Each channel as its own (contiguous) array, for the rows recorded so far."""
+        """Each channel as its own contiguous array, for the rows recorded so far."""
         b = self.buffer[: self.rows]
-        return {n: np.ascontiguousarray(b[:, i]) for i, n in enumerate(self.names)}
+        out = {}
+        for name, _, col, off in self._spec:
+            out[name] = b[:, col] + off if off else b[:, col].copy()
+        roll, pitch, yaw = quat_to_rpy(b[:, self._quat_col:self._quat_col + 4].T)
+        out.update(spreader_roll=roll, spreader_pitch=pitch, spreader_yaw=yaw)
+        return {n: np.ascontiguousarray(out[n]) for n in self.names}
 
 
-def quat_to_rpy(q) -> tuple[float, float, float]:
-    """Unit quaternion (w, x, y, z) to intrinsic Z-Y-X angles (roll about X, pitch about Y, yaw about Z)."""
+def quat_to_rpy(q):
+    """Unit quaternion (w, x, y, z) to intrinsic Z-Y-X angles (roll about X, pitch about Y, yaw about Z).
+
+    Works on scalars or on arrays of shape (4, n).
+    """
     w, x, y, z = q
     roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
     pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))

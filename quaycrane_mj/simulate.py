@@ -20,6 +20,7 @@ from . import __version__
 from .commands import MotorCommand, Wind
 from .model import MOTORS, CraneModel, ModelError, load
 from .plugins import AirDrag, AsynchronousMotors, Cables, RailExcitation
+from .engine import _diverged, run_compiled, run_python
 from .recording import Recorder
 from .statics import InitialState, equilibrium
 
@@ -67,8 +68,7 @@ def stability_estimate(model: mujoco.MjModel, data: mujoco.MjData, cables: Cable
     mujoco.mj_fullM(model, data, M)
     Mdiag = np.maximum(np.diag(M), 1e-300)
     best = (0.0, "")
-    Jd = np.zeros((len(cables.ids), model.nv))
-    Jd.flat[cables._jdst] = data.ten_J[cables._jsrc]
+    Jd = cables.jacobian(data)
     Jd[:, cables.rot_dof] -= cables.G
     k_c = cables.EA / np.maximum(data.ten_length[cables.ids], 1e-9)
     for i, name in enumerate(cables.names):
@@ -137,7 +137,7 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
              progress: Callable[[float, float], None] | None = None,
              frame_rate: float | None = None,
              on_frame: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None,
-             check_stability: bool = True) -> SimResult:
+             check_stability: bool = True, engine: str = "compiled") -> SimResult:
     """Run one hoist scenario and return its recorded channels.
 
     Args:
@@ -159,6 +159,8 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
         frame_rate: Rate (Hz) at which to call ``on_frame`` with the running simulation.
         on_frame: ``on_frame(model, data)``, e.g. a renderer grabbing a video frame.
         check_stability: Refuse a time step above the stiffest mode's explicit stability limit.
+        engine: ``"compiled"`` (the fused loop, default) or ``"python"`` (the same kernels called from
+            a Python loop through each plugin's ``before_step``; slower, for reference and debugging).
 
     Returns:
         The :class:`SimResult`.
@@ -205,10 +207,11 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
     motor = AsynchronousMotors(crane_run, commands)
     cables = Cables(crane_run)
     drag = AirDrag(crane_run, wind_model)
-    plugins: list = [motor, cables, drag]
+    rail = None
     if plugin_params["rail.amplitude"] != 0.0:
-        plugins.append(RailExcitation(crane_run, amplitude=plugin_params["rail.amplitude"],
-                                      wavelength=plugin_params["rail.wavelength"]))
+        rail = RailExcitation(crane_run, amplitude=plugin_params["rail.amplitude"],
+                              wavelength=plugin_params["rail.wavelength"])
+    plugins: list = [motor, cables, drag] + ([rail] if rail else [])
     for p in plugins:
         p.take_over(m)
 
@@ -229,38 +232,35 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
 
     n_samples = nsteps // every + 1
     rec = Recorder(crane_run, cables, drag, n_samples)
-    frame_every = None
+    frame_steps: set[int] = set()
     if on_frame is not None:
-        if not (frame_rate and frame_rate > 0):
+        if not (frame_rate and frame_rate > 0 and math.isfinite(frame_rate)):
             raise ValueError(f"frame_rate = {frame_rate!r}: give a positive rate (Hz) with on_frame")
-        frame_every = max(1, int(round(1.0 / (frame_rate * dt))))
-    progress_every = max(every, (nsteps // 100) // every * every) if progress else None
+        n_frames = int(math.floor(duration * frame_rate + 1e-9)) + 1
+        frame_steps = {min(nsteps, int(round(k / (frame_rate * dt)))) for k in range(n_frames)}
+    progress_steps = {int(round(k * nsteps / 100)) for k in range(101)} if progress else set()
+    event_steps = set(motor.event_steps(dt))
+    stops = sorted(frame_steps | progress_steps | event_steps)
 
-    step1, step2 = mujoco.mj_step1, mujoco.mj_step2
-    qfrc, xfrc = d.qfrc_applied, d.xfrc_applied
-    hooks = [p.before_step for p in plugins]
-    warn0 = np.array([w.number for w in d.warning])
-    next_rec, next_frame = 0, 0
-    for i in range(nsteps + 1):
-        step1(m, d)
-        qfrc[:] = 0.0
-        xfrc[:] = 0.0
-        for h in hooks:
-            h(m, d)
-        if i == next_rec:
-            _check(m, d, warn0, stab, dt)
-            rec.record(d)
-            next_rec += every
-            if progress_every and i % progress_every == 0:
-                progress(d.time, duration)
-        if frame_every is not None and i == next_frame:
+    def on_stop(i: int) -> None:
+        motor.apply_events(d, d.time)
+        if i in frame_steps:
+            mujoco.mj_fwdPosition(m, d)  # kinematics of the current qpos for the renderer
             on_frame(m, d)
-            next_frame += frame_every
-        if i == nsteps:
-            break
-        step2(m, d)
-    if progress:
-        progress(duration, duration)
+        if i in progress_steps:
+            progress(d.time, duration)
+
+    warn0 = np.array([w.number for w in d.warning])
+    on_stop(0)
+    if engine == "compiled":
+        bad = run_compiled(m, d, nsteps=nsteps, every=every, motor=motor, cables=cables, drag=drag, rail=rail,
+                           recorder=rec, stops=stops, on_stop=on_stop, limit=RUNAWAY_SPEED)
+    elif engine == "python":
+        bad = run_python(m, d, nsteps=nsteps, every=every, plugins=plugins, motor=motor, recorder=rec, stops=stops,
+                         on_stop=on_stop, check=lambda dd: _diverged(dd.qpos, dd.qvel, dd.act, RUNAWAY_SPEED))
+    else:
+        raise ValueError(f"engine = {engine!r}: expected 'compiled' or 'python'")
+    _check(m, d, warn0, stab, dt, diverged=bad >= 0)
 
     info = {
         "quaycrane_mj_version": __version__,
@@ -291,15 +291,20 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
     return SimResult(channels=rec.channels(), units=rec.units, info=info)
 
 
-def _check(m: mujoco.MjModel, d: mujoco.MjData, warn0: np.ndarray, stab: StabilityEstimate, dt: float) -> None:
+def _check(m: mujoco.MjModel, d: mujoco.MjData, warn0: np.ndarray, stab: StabilityEstimate, dt: float,
+           diverged: bool) -> None:
     """Stop a diverging run with a message naming the time and the likely cause."""
-    finite = np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all() and np.isfinite(d.act).all()
-    vmax = float(np.abs(d.qvel).max()) if finite else math.inf
     warned = [mujoco.mjtWarning(k).name for k, w in enumerate(d.warning) if w.number > warn0[k]]
-    if finite and vmax < RUNAWAY_SPEED and not warned:
+    if not diverged and not warned:
         return
-    what = ("non-finite state (NaN/Inf)" if not finite else f"MuJoCo warning {', '.join(warned)}" if warned
-            else f"runaway speed {vmax:.3g} (m/s or rad/s) at dof {int(np.argmax(np.abs(d.qvel)))}")
+    finite = np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all() and np.isfinite(d.act).all()
+    if not finite:
+        what = "non-finite state (NaN/Inf)"
+    elif diverged:
+        what = (f"runaway speed {float(np.abs(d.qvel).max()):.3g} (m/s or rad/s) at dof "
+                f"{m.joint(m.dof_jntid[int(np.argmax(np.abs(d.qvel)))]).name}")
+    else:
+        what = f"MuJoCo warning {', '.join(warned)}"
     cause = (f"time step {dt:g} s against the stiffest mode, {stab.element} at {stab.omega:.4g} rad/s "
              f"(explicit limit {stab.max_timestep:.3g} s): try a smaller timestep" if dt > 0.5 * stab.max_timestep
              else "an unstable input: check the motor commands, the wind and the overridden parameters")

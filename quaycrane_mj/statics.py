@@ -88,8 +88,7 @@ def equilibrium(crane: CraneModel, model: mujoco.MjModel, data: mujoco.MjData, c
     # --- 1. rope tensions on the spreader -------------------------------------------------------
     groups = _rope_groups(cables)
     n = len(cables.names)
-    Jd = np.zeros((n, m.nv))
-    Jd.flat[cables._jdst] = d.ten_J[cables._jsrc]
+    Jd = cables.jacobian(d)
     sdofs = np.arange(da, da + 6)
     # Generalised force on the spreader's 6 dofs from a unit tension in each rope group: -J^T.
     A = np.zeros((6, len(groups) + 2))
@@ -132,7 +131,7 @@ def equilibrium(crane: CraneModel, model: mujoco.MjModel, data: mujoco.MjData, c
         d.act[motors.act_adr] = x[len(free_dofs):]
         d.qvel[:] = 0.0
         mujoco.mj_forward(m, d)
-        Jd.flat[cables._jdst] = d.ten_J[cables._jsrc]
+        Jd = cables.jacobian(d)
         f = d.qfrc_passive + d.qfrc_actuator - d.qfrc_bias - tension @ Jd
         f[cables.rot_dof] += tension @ cables.G
         return f[crane_dofs].copy()

@@ -18,11 +18,32 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+from numba import njit
 
-from ..commands import InputTable, Wind
+from .._mjc import MJOBJ_BODY, mj_objectVelocity
+from ..commands import InputTable, Wind, evaluate_table
 from ..model import AERO_BODIES, CraneModel, ModelError
 
 DEFAULT_AIR_DENSITY = 1.204  # kg/m^3, ISA at 20 C; used only if the MJCF has no air_density numeric
+
+
+# Not cached: it calls MuJoCo through ctypes pointers, which numba cannot cache (compiles in ~1 s).
+@njit
+def drag_kernel(mp, dp, t, knots, table, slope, cursor, wind, body_ids, coef, v6, force, xfrc):
+    """Eq. 38-39 for each body: f = -coef |v - w| (v - w) at its mass centre, added to ``xfrc``.
+
+    ``mp``/``dp``: the MjModel/MjData addresses (MuJoCo's mj_objectVelocity is called on them).
+    """
+    evaluate_table(t, knots, table, slope, cursor, wind)
+    for i in range(body_ids.size):
+        b = body_ids[i]
+        mj_objectVelocity(mp, dp, MJOBJ_BODY, b, v6.ctypes.data, 0)  # [angular, linear], world frame
+        rx, ry, rz = v6[3] - wind[0], v6[4] - wind[1], v6[5] - wind[2]
+        s = -coef[i] * np.sqrt(rx * rx + ry * ry + rz * rz)
+        force[i, 0], force[i, 1], force[i, 2] = s * rx, s * ry, s * rz
+        xfrc[b, 0] += force[i, 0]
+        xfrc[b, 1] += force[i, 1]
+        xfrc[b, 2] += force[i, 2]
 
 
 class AirDrag:
@@ -39,7 +60,7 @@ class AirDrag:
         if not self.bodies:
             raise ModelError("no <numeric name=\"aero:<body>\" data=\"A C\"/> in the MJCF; the drag plugin needs "
                              "a frontal area and a drag coefficient for trolley and spreader")
-        self.ids = np.array([m.body(b).id for b in self.bodies])
+        self.ids = np.array([m.body(b).id for b in self.bodies], dtype=np.int64)
         self.area = np.array([m.numeric(f"aero:{b}").data[0] for b in self.bodies])
         self.cd = np.array([m.numeric(f"aero:{b}").data[1] for b in self.bodies])
         rho = m.numeric("air_density").data[0] if _has(m, "air_density") else DEFAULT_AIR_DENSITY
@@ -48,8 +69,7 @@ class AirDrag:
         self.inputs = InputTable([(wind or Wind()).as_array()])
         self.force = np.zeros((len(self.ids), 3))
         self.wind_velocity = self.inputs.values
-        self._v6 = np.zeros(6)
-        self._vrel = np.zeros(3)
+        self.v6 = np.zeros(6)
 
     def take_over(self, model: mujoco.MjModel) -> None:
         """Nothing to switch off: the model loader already requires density = 0 and wind = 0."""
@@ -59,15 +79,9 @@ class AirDrag:
         self.force[:] = 0.0
 
     def before_step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        w = self.inputs.evaluate(data.time)
-        v6, vrel = self._v6, self._vrel
-        for i, b in enumerate(self.ids):
-            # Velocity of the body's mass centre, world frame: [angular, linear].
-            mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_BODY, b, v6, 0)
-            np.subtract(v6[3:], w, out=vrel)
-            speed = np.sqrt(vrel @ vrel)
-            np.multiply(vrel, -self.coef[i] * speed, out=self.force[i])
-            data.xfrc_applied[b, :3] += self.force[i]
+        tab = self.inputs
+        drag_kernel(model._address, data._address, data.time, tab.knots, tab.table, tab.slope, tab.cursor,
+                    tab.values, self.ids, self.coef, self.v6, self.force, data.xfrc_applied)
 
 
 def _has(m: mujoco.MjModel, numeric: str) -> bool:

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+from numba import njit
 
 from ..model import CABLES, CraneModel, ModelError, custom_text, rotor_radius_geom
 
@@ -66,6 +67,46 @@ def routing_matrix(m: mujoco.MjModel, cables=CABLES) -> tuple[np.ndarray, list[s
     return G, rotors
 
 
+@njit(cache=True)
+def cable_kernel(qpos, qvel, ten_length, ten_velocity, ten_J, qfrc, ids, G, rot_qadr, rot_dof, L0_offset, EA, c,
+                 jsrc, jrow, jcol, dt, tension, stretch, rest_length, slack_time, min_tension, max_tension):
+    """Tensions, payout and generalised forces of all cables for one step (see the module docstring).
+
+    ``jsrc``/``jrow``/``jcol``: for each nonzero of the cables' rows of MuJoCo's sparse tendon
+    Jacobian, its index in ``ten_J``, its cable and its dof. Adds to ``qfrc``; updates the outputs.
+    """
+    n, nr = ids.size, rot_qadr.size
+    for i in range(n):
+        L0 = L0_offset[i]
+        rate = 0.0
+        for j in range(nr):
+            L0 += G[i, j] * qpos[rot_qadr[j]]
+            rate += G[i, j] * qvel[rot_dof[j]]
+        e = ten_length[ids[i]] - L0
+        k = EA[i] / L0
+        F = 0.0
+        extra = 0.0
+        if e > 0.0:
+            F = k * e + c[i] * (ten_velocity[ids[i]] - rate)
+            if F < 0.0:
+                F = 0.0
+            else:
+                extra = k * e * e / (2.0 * L0)  # d(EA e^2 / 2 L0)/dL0 beyond k e, exact energy
+        else:
+            slack_time[i] += dt
+        rest_length[i] = L0
+        stretch[i] = e
+        tension[i] = F
+        if F < min_tension[i]:
+            min_tension[i] = F
+        if F > max_tension[i]:
+            max_tension[i] = F
+        for j in range(nr):
+            qfrc[rot_dof[j]] += G[i, j] * (F + extra)
+    for k in range(jsrc.size):
+        qfrc[jcol[k]] -= ten_J[jsrc[k]] * tension[jrow[k]]
+
+
 class Cables:
     """The eight cable segments: tension, payout, and reaction on drums and sheaves.
 
@@ -79,25 +120,26 @@ class Cables:
     def __init__(self, crane: CraneModel, names=CABLES):
         m = crane.model
         self.names = tuple(names)
-        self.ids = np.array([m.tendon(n).id for n in self.names])
+        self.ids = np.array([m.tendon(n).id for n in self.names], dtype=np.int64)
         n, nv = len(self.ids), m.nv
         self.k_mjcf = m.tendon_stiffness[self.ids].copy()
         self.c = m.tendon_damping[self.ids].copy()
         self.EA = self.k_mjcf * m.tendon_length0[self.ids]  # N; stiffness at the MJCF pose's length
         self.G, self.rotors = routing_matrix(m, self.names)
         joints = [m.body_jntadr[m.body(b).id] for b in self.rotors]
-        self.rot_qadr = m.jnt_qposadr[joints].astype(int)
-        self.rot_dof = m.jnt_dofadr[joints].astype(int)
+        self.rot_qadr = m.jnt_qposadr[joints].astype(np.int64)
+        self.rot_dof = m.jnt_dofadr[joints].astype(np.int64)
         # Sparse tendon Jacobian -> dense (n x nv): flat positions of the cable rows' nonzeros.
-        src, dst = [], []
+        src, row, col = [], [], []
         for i, t in enumerate(self.ids):
             adr, nnz = m.ten_J_rowadr[t], m.ten_J_rownnz[t]
             for k in range(adr, adr + nnz):
                 src.append(k)
-                dst.append(i * nv + m.ten_J_colind[k])
-        self._jsrc = np.array(src, dtype=int)
-        self._jdst = np.array(dst, dtype=int)
-        self._J = np.zeros((n, nv))
+                row.append(i)
+                col.append(m.ten_J_colind[k])
+        self.jsrc = np.array(src, dtype=np.int64)
+        self.jrow = np.array(row, dtype=np.int64)
+        self.jcol = np.array(col, dtype=np.int64)
         self.dt = float(m.opt.timestep)
         self.L0_offset = np.zeros(n)
         self.tension = np.zeros(n)
@@ -106,11 +148,6 @@ class Cables:
         self.slack_time = np.zeros(n)
         self.min_tension = np.full(n, np.inf)
         self.max_tension = np.zeros(n)
-        self._rate = np.zeros(n)
-        self._k = np.zeros(n)
-        self._tmp = np.zeros(n)
-        self._q = np.zeros(nv)
-        self._rotq = np.zeros(len(self.rotors))
 
     def take_over(self, model: mujoco.MjModel) -> None:
         """Switch MuJoCo's two-way tendon spring/damper off for the cables; this plugin's replace them."""
@@ -129,41 +166,14 @@ class Cables:
         """The unstretched length that carries ``tension`` (N) at ``length`` (m): T = EA (L - L0) / L0."""
         return self.EA * length / (self.EA + tension)
 
-    def compute(self, data: mujoco.MjData) -> None:
-        """Tensions from the current positions and velocities (no forces applied)."""
-        phi = data.qpos[self.rot_qadr]
-        L0 = self.rest_length
-        np.dot(self.G, phi, out=L0)
-        L0 += self.L0_offset
-        e = self.stretch
-        np.subtract(data.ten_length[self.ids], L0, out=e)
-        rate = self._rate
-        np.dot(self.G, data.qvel[self.rot_dof], out=rate)
-        np.subtract(data.ten_velocity[self.ids], rate, out=rate)
-        k = self._k
-        np.divide(self.EA, L0, out=k)
-        F = self.tension
-        np.multiply(k, e, out=F)
-        np.multiply(self.c, rate, out=self._tmp)
-        F += self._tmp
-        np.maximum(F, 0.0, out=F)
-        F[e <= 0.0] = 0.0
+    def jacobian(self, data: mujoco.MjData) -> np.ndarray:
+        """The cables' tendon Jacobian dL/dq as a dense (cables x nv) array (for statics, not the step)."""
+        J = np.zeros((len(self.ids), data.qvel.size))
+        J[self.jrow, self.jcol] = data.ten_J[self.jsrc]
+        return J
 
     def before_step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        self.compute(data)
-        F, e = self.tension, self.stretch
-        self.slack_time += (e <= 0.0) * self.dt
-        np.minimum(self.min_tension, F, out=self.min_tension)
-        np.maximum(self.max_tension, F, out=self.max_tension)
-        J = self._J
-        J.flat[self._jdst] = data.ten_J[self._jsrc]
-        np.dot(F, J, out=self._q)
-        data.qfrc_applied -= self._q
-        # Rotor reaction, with the exact d(potential)/d(L0) term of k = EA / L0.
-        np.multiply(e, e, out=self._tmp)
-        self._tmp *= self._k
-        self._tmp /= 2.0 * self.rest_length
-        self._tmp *= F > 0.0
-        self._tmp += F
-        np.dot(self._tmp, self.G, out=self._rotq)
-        data.qfrc_applied[self.rot_dof] += self._rotq
+        cable_kernel(data.qpos, data.qvel, data.ten_length, data.ten_velocity, data.ten_J, data.qfrc_applied,
+                     self.ids, self.G, self.rot_qadr, self.rot_dof, self.L0_offset, self.EA, self.c,
+                     self.jsrc, self.jrow, self.jcol, self.dt, self.tension, self.stretch, self.rest_length,
+                     self.slack_time, self.min_tension, self.max_tension)

@@ -13,13 +13,24 @@ time constant ``1/d`` and gear ``U``. This plugin switches the actuator's bias o
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 import mujoco
 import numpy as np
+from numba import njit
 
-from ..commands import InputTable, MotorCommand
+from ..commands import InputTable, MotorCommand, evaluate_table
 from ..model import BRAKES, MOTORS, CraneModel
+
+
+@njit(cache=True)
+def motor_kernel(t, knots, table, slope, cursor, omega0, kv, ids, actuator_velocity, ctrl):
+    """Eq. 1's input: ctrl = (C/d) (omega0(t) - omega) for each motor (``ids`` index the actuators)."""
+    evaluate_table(t, knots, table, slope, cursor, omega0)
+    for k in range(ids.size):
+        a = ids[k]
+        ctrl[a] = kv[k] * (omega0[k] - actuator_velocity[a])
 
 
 class AsynchronousMotors:
@@ -37,7 +48,7 @@ class AsynchronousMotors:
         if unknown:
             raise KeyError(f"motors.{unknown[0]}: no such motor; the crane's motors are {', '.join(MOTORS)}")
         self.names = MOTORS
-        self.ids = np.array([m.actuator(n).id for n in MOTORS])
+        self.ids = np.array([m.actuator(n).id for n in MOTORS], dtype=np.int64)
         self.act_adr = m.actuator_actadr[self.ids].astype(int)
         self.gear = m.actuator_gear[self.ids, 0].copy()
         self.kv = -m.actuator_biasprm[self.ids, 2].copy()  # C / d  (N m s/rad)
@@ -60,9 +71,6 @@ class AsynchronousMotors:
                 events.append((t, eq, on, qadr, float(m.qpos0[qadr])))
         self.events = sorted(events, key=lambda e: e[0])
         self._k = 0
-        self._ctrl = np.zeros(len(MOTORS))
-        contiguous = np.all(np.diff(self.ids) == 1)
-        self._sl = slice(int(self.ids[0]), int(self.ids[-1]) + 1) if contiguous else self.ids
 
     def take_over(self, model: mujoco.MjModel) -> None:
         """Switch the MJCF's steady-state bias off: eq. 1 now lives in ``act``."""
@@ -73,9 +81,10 @@ class AsynchronousMotors:
         data.act[self.act_adr] = 0.0 if torque is None else torque
         self.inputs.rewind()
         self._k = 0
-        self._apply_events(data, data.time)
+        self.apply_events(data, data.time)
 
-    def _apply_events(self, data: mujoco.MjData, t: float) -> None:
+    def apply_events(self, data: mujoco.MjData, t: float) -> None:
+        """Engage or release the brakes whose events are due at time ``t`` (s); called between steps."""
         while self._k < len(self.events) and self.events[self._k][0] <= t:
             _, eq, on, qadr, q0 = self.events[self._k]
             if on and not data.eq_active[eq]:
@@ -83,19 +92,14 @@ class AsynchronousMotors:
             data.eq_active[eq] = on
             self._k += 1
 
-    @property
-    def next_event(self) -> float:
-        return self.events[self._k][0] if self._k < len(self.events) else np.inf
+    def event_steps(self, dt: float) -> list[int]:
+        """The step indices at which brake events fall due (the first step with t >= event time)."""
+        return sorted({max(0, math.ceil(t / dt - 1e-9)) for t, *_ in self.events})
 
     def before_step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        t = data.time
-        if t >= self.next_event:
-            self._apply_events(data, t)
-        w0 = self.inputs.evaluate(t)
-        c = self._ctrl
-        np.subtract(w0, data.actuator_velocity[self._sl], out=c)
-        c *= self.kv
-        data.ctrl[self._sl] = c
+        tab = self.inputs
+        motor_kernel(data.time, tab.knots, tab.table, tab.slope, tab.cursor, tab.values, self.kv, self.ids,
+                     data.actuator_velocity, data.ctrl)
 
     def torque(self, data: mujoco.MjData) -> np.ndarray:
         """Shaft torques (N m), one per motor."""

@@ -12,10 +12,27 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+from numba import njit
 
 from ..model import CraneModel
 
 WHEELS = ("wheel_front", "wheel_rear")
+
+
+@njit(cache=True)
+def rail_kernel(qpos, qvel, travel_q, travel_v, amplitude, wavenumber, wheel_y, coef, damping, ids, dofs,
+                lengthspring, z, zdot, qfrc, apply):
+    """Move each wheel spring's rest length to the rail height Z under it; add c dZ/dt to ``qfrc``."""
+    y, vy = qpos[travel_q], qvel[travel_v]
+    for i in range(ids.size):
+        phase = wavenumber * (y + wheel_y[i])
+        z[i] = amplitude * np.sin(phase)
+        zdot[i] = amplitude * wavenumber * np.cos(phase) * vy
+        lengthspring[ids[i], 0] = z[i]
+        lengthspring[ids[i], 1] = z[i]
+        if apply:
+            for k in range(dofs.size):
+                qfrc[dofs[k]] += damping[i] * zdot[i] * coef[i, k]
 
 
 class RailExcitation:
@@ -32,23 +49,21 @@ class RailExcitation:
             raise ValueError(f"rail.wavelength = {wavelength!r}: must be > 0 m, e.g. 0.5")
         m = crane.model
         self.amplitude, self.wavenumber = float(amplitude), 2 * np.pi / float(wavelength)
-        self.ids = np.array([m.tendon(w).id for w in WHEELS])
+        self.ids = np.array([m.tendon(w).id for w in WHEELS], dtype=np.int64)
         self.travel_q = crane.joint_qpos("trolley_travel")
         self.travel_v = crane.joint_dof("trolley_travel")
-        self.dofs = np.array([crane.joint_dof("trolley_vertical"), crane.joint_dof("trolley_pitch")])
-        pitch = crane.joint_dof("trolley_pitch")
+        self.dofs = np.array([crane.joint_dof("trolley_vertical"), crane.joint_dof("trolley_pitch")],
+                             dtype=np.int64)
         coef = np.zeros((len(WHEELS), 2))
         for i, t in enumerate(self.ids):
             for k in range(m.tendon_adr[t], m.tendon_adr[t] + m.tendon_num[t]):
                 dof = m.jnt_dofadr[m.wrap_objid[k]]
                 coef[i, 0 if dof == self.dofs[0] else 1] = m.wrap_prm[k]
         self.coef = coef  # d(length)/d(q13, phi1) per wheel
-        self.wheel_y = coef[:, 1].copy() if pitch is not None else np.zeros(len(WHEELS))
+        self.wheel_y = coef[:, 1].copy()  # a wheel's y offset is its spring's pitch lever arm
         self.damping = m.tendon_damping[self.ids].copy()
         self.z = np.zeros(len(WHEELS))
         self.zdot = np.zeros(len(WHEELS))
-        self._phase = np.zeros(len(WHEELS))
-        self._f = np.zeros(2)
 
     def take_over(self, model: mujoco.MjModel) -> None:
         """Nothing to switch off: MuJoCo's wheel spring-dampers stay, with a moving reference."""
@@ -57,15 +72,6 @@ class RailExcitation:
         self.before_step(model, data, apply=False)
 
     def before_step(self, model: mujoco.MjModel, data: mujoco.MjData, apply: bool = True) -> None:
-        y = data.qpos[self.travel_q]
-        vy = data.qvel[self.travel_v]
-        np.multiply(self.wheel_y + y, self.wavenumber, out=self._phase)
-        np.sin(self._phase, out=self.z)
-        self.z *= self.amplitude
-        np.cos(self._phase, out=self.zdot)
-        self.zdot *= self.amplitude * self.wavenumber * vy
-        model.tendon_lengthspring[self.ids, 0] = self.z
-        model.tendon_lengthspring[self.ids, 1] = self.z
-        if apply:
-            np.dot(self.damping * self.zdot, self.coef, out=self._f)
-            data.qfrc_applied[self.dofs] += self._f
+        rail_kernel(data.qpos, data.qvel, self.travel_q, self.travel_v, self.amplitude, self.wavenumber,
+                    self.wheel_y, self.coef, self.damping, self.ids, self.dofs, model.tendon_lengthspring,
+                    self.z, self.zdot, data.qfrc_applied, apply)
