@@ -84,26 +84,37 @@
         <equality solref="0.001 1"/>
       </default>
     </default>
-    <!-- Cables 5-8 (eq. 10, 32-35): k = k_x = 1e6 N/m and c = C_x = 0.01 N s/m (Table 1).
-         k is the stiffness at the cable's initial free length; the cable plugin keeps E*A fixed
-         (k = E*A / L0, eq. 32: "k_5 depends on line length"). -->
+    <!-- Damping. Table 1's C_x = 0.01 N s/m would give every element a damping ratio near 1e-6,
+         which no steel rope, belt or wheel has: with it the spreader bounces on slack cables for the
+         whole run (README.md, "Damping"). Every damper below is instead set to zeta = 0.5 % of
+         critical for the mode it mainly damps: the low end of what lightly damped steel structures and
+         wire ropes show (0.5-3 %), assumed, so that transients decay no faster than physics allows.
+         c = 2 zeta m omega (translation) or 2 zeta I omega / r^2 (a rotor through radius r). -->
+    <!-- Cables 5-8 (eq. 10, 32-35): k = k_x = 1e6 N/m (Table 1) at the cable's MJCF length; the cable
+         plugin keeps E*A and the damping per unit length fixed (k = E*A / L0, eq. 32: "k_5 depends on
+         line length"). damping: the spreader's heave, m_C2 = 0.765 kg on 8 cables,
+         omega = sqrt(8e6 / 0.765) = 3234 rad/s: c = 2 * 0.005 * 0.765 * 3234 / 8 = 3.1 N s/m. -->
     <default class="cable">
-      <tendon stiffness="1e6" damping="0.01" width="0.0015" rgba="0.15 0.15 0.15 1"/>
+      <tendon stiffness="1e6" damping="3.1" width="0.0015" rgba="0.15 0.15 0.15 1"/>
     </default>
-    <!-- Hoist belts (eq. 26-30): k_1 = k_3 = k_x (1 - exp(-f_belt beta)) = 1e6 * 0.6105 N/m and
-         c = C_x (1 - exp(-f_belt beta)) = 0.0061 N s/m. f_belt = 0.3 (rubber on steel) and
-         beta = pi (half wrap) are assumed; the paper gives neither. Eq. 26-27 use a different wrap
-         angle at each end, which breaks action = reaction; one factor per belt keeps energy. -->
+    <!-- Hoist belts (eq. 26-30): k_1 = k_3 = k_x (1 - exp(-f_belt beta)) = 1e6 * 0.6105 N/m; f_belt = 0.3
+         (rubber on steel) and beta = pi (half wrap) are assumed, the paper gives neither. Eq. 26-27 use
+         a different wrap angle at each end, which breaks action = reaction; one factor per belt keeps
+         energy. damping: the drum (I_12 = 1e-4) on the belt, k R_12^2 = 977 N m/rad,
+         omega = 3126 rad/s: c = 2 * 0.005 * 1e-4 * 3126 / 0.04^2 = 1.95 N s/m. -->
     <default class="hoist_belt">
-      <tendon stiffness="6.105e5" damping="0.0061"/>
+      <tendon stiffness="6.105e5" damping="1.95"/>
     </default>
-    <!-- Trolley drive belts k_31, k_41, k_34 (eq. 13, 23-24): k_x and C_x (Table 1). -->
+    <!-- Trolley drive belts k_31, k_41, k_34 (eq. 13, 23-24): k_x (Table 1). damping: the trolley's
+         travel, m_C1 = 1.872 kg on 1.5e6 N/m (k_31 parallel to k_41 + k_34 in series),
+         omega = 895 rad/s: c_total = 2 * 0.005 * 1.872 * 895 = 16.8 N s/m, 8.4 N s/m per belt. -->
     <default class="trolley_belt">
-      <tendon stiffness="1e6" damping="0.01"/>
+      <tendon stiffness="1e6" damping="8.4"/>
     </default>
-    <!-- Trolley wheel suspension k_10, k_20, c_10, c_20 (eq. 14-15): k_x and C_x (Table 1). -->
+    <!-- Trolley wheel suspension k_10, k_20 (eq. 14-15): k_x (Table 1). damping c_10, c_20: the trolley's
+         bounce, 1.872 kg on 2e6 N/m, omega = 1033 rad/s: c = 2 * 0.005 * 1.872 * 1033 / 2 = 9.7 N s/m. -->
     <default class="wheel">
-      <tendon stiffness="1e6" damping="0.01"/>
+      <tendon stiffness="1e6" damping="9.7"/>
     </default>
     <!-- Asynchronous motors (eq. 1, 22, 25, 28), in motor-shaft units: actuator length = U * angle,
          force = shaft torque tau = M / U, so tau' = C (omega0 - omega) - d tau.

@@ -11,10 +11,11 @@ it, and a sheave moves ``R dphi`` of rope from one of its cables into the other;
 the rope's length. With stretch ``e = L - L0`` and stretch rate ``de = dL/dt - G @ dphi/dt`` the
 tension is eq. 10 with a Heaviside gate that also stops the damper from pushing::
 
-    F = max(0, k e + c de)   if e > 0   else 0,      k = EA / L0
+    F = max(0, k e + c de)   if e > 0   else 0,      k = EA / L0,   c = c_A / L0
 
-(``k`` depends on the free length, as the paper notes after eq. 32; ``EA = k_MJCF * L_MJCF``, the
-MJCF's stiffness at the MJCF's reference pose). The generalised force follows from the potential
+(``k`` depends on the free length, as the paper notes after eq. 32; ``EA = k_MJCF * L_MJCF`` and
+``c_A = c_MJCF * L_MJCF``: the MJCF's stiffness and damping hold at the MJCF's reference pose, and the
+rope's material, not its length, is what stays fixed). The generalised force follows from the potential
 ``EA e^2 / (2 L0)``::
 
     qfrc = -J^T F                       on the bodies the tendon joins (J: MuJoCo's tendon Jacobian)
@@ -87,7 +88,7 @@ def cable_kernel(qpos, qvel, ten_length, ten_velocity, ten_J, qfrc, ids, G, rot_
         F = 0.0
         extra = 0.0
         if e > 0.0:
-            F = k * e + c[i] * (ten_velocity[ids[i]] - rate)
+            F = k * e + (c[i] / L0) * (ten_velocity[ids[i]] - rate)
             if F < 0.0:
                 F = 0.0
             else:
@@ -123,8 +124,9 @@ class Cables:
         self.ids = np.array([m.tendon(n).id for n in self.names], dtype=np.int64)
         n, nv = len(self.ids), m.nv
         self.k_mjcf = m.tendon_stiffness[self.ids].copy()
-        self.c = m.tendon_damping[self.ids].copy()
-        self.EA = self.k_mjcf * m.tendon_length0[self.ids]  # N; stiffness at the MJCF pose's length
+        L_ref = m.tendon_length0[self.ids]
+        self.EA = self.k_mjcf * L_ref  # N; k at the MJCF pose's length
+        self.c = m.tendon_damping[self.ids] * L_ref  # N s; damping per unit length, c = c_A / L0
         self.G, self.rotors = routing_matrix(m, self.names)
         joints = [m.body_jntadr[m.body(b).id] for b in self.rotors]
         self.rot_qadr = m.jnt_qposadr[joints].astype(np.int64)
