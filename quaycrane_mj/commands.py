@@ -38,10 +38,13 @@ class MotorCommand:
             A 4-pole motor on 50 Hz has omega0 = 2 pi 50 / 2 = 157.08 rad/s.
         brake: Holding brake on the motor shaft, as ``[(t, engaged), ...]`` (a step function), or one
             bool for the whole run.
+        power: False for a de-energised motor: no field, no torque (eq. 1 switched off), the shaft
+            free unless braked. Its ``speed`` is then ignored.
     """
 
     speed: Sequence[Sequence[float]] = ((0.0, 0.0),)
     brake: bool | Sequence[Sequence[float]] = False
+    power: bool = True
 
     def speed_series(self, name: str) -> np.ndarray:
         return _as_series(self.speed, 1, f"motors.{name}.speed")

@@ -51,7 +51,7 @@ def _run_chunk(mp, dp, i0, i1, nsteps, every, dt, t0, limit,
                qpos, qvel, act, actvel, ctrl, ten_length, ten_velocity, ten_J, qfrc, xfrc, lengthspring,
                m_knots, m_table, m_slope, m_cursor, m_w0, m_kv, m_ids,
                c_ids, c_G, c_rq, c_rd, c_L0off, c_EA, c_c, c_jsrc, c_jrow, c_jcol, c_dt,
-               c_tension, c_stretch, c_rest, c_slack, c_min, c_max,
+               c_tension, c_stretch, c_rest, c_slack, c_min, c_max, c_energy, mj_energy,
                w_knots, w_table, w_slope, w_cursor, w_wind, d_ids, d_coef, d_v6, d_force,
                has_rail, r_tq, r_tv, r_amp, r_k, r_wy, r_coef, r_damp, r_ids, r_dofs, r_z, r_zdot,
                buf, rec_row):
@@ -64,13 +64,14 @@ def _run_chunk(mp, dp, i0, i1, nsteps, every, dt, t0, limit,
         xfrc[:] = 0.0
         motor_kernel(t, m_knots, m_table, m_slope, m_cursor, m_w0, m_kv, m_ids, actvel, ctrl)
         cable_kernel(qpos, qvel, ten_length, ten_velocity, ten_J, qfrc, c_ids, c_G, c_rq, c_rd, c_L0off, c_EA,
-                     c_c, c_jsrc, c_jrow, c_jcol, c_dt, c_tension, c_stretch, c_rest, c_slack, c_min, c_max)
+                     c_c, c_jsrc, c_jrow, c_jcol, c_dt, c_tension, c_stretch, c_rest, c_slack, c_min, c_max, c_energy)
         drag_kernel(mp, dp, t, w_knots, w_table, w_slope, w_cursor, w_wind, d_ids, d_coef, d_v6, d_force, xfrc)
         if has_rail:
             rail_kernel(qpos, qvel, r_tq, r_tv, r_amp, r_k, r_wy, r_coef, r_damp, r_ids, r_dofs, lengthspring,
                         r_z, r_zdot, qfrc, True)
         if i % every == 0:
-            snapshot_kernel(buf[rec_row[0]], t, qpos, qvel, act, actvel, c_tension, d_force, w_wind)
+            snapshot_kernel(buf[rec_row[0]], t, qpos, qvel, act, actvel, c_tension, d_force, w_wind, mj_energy,
+                            c_energy)
             rec_row[0] += 1
             if _diverged(qpos, qvel, act, limit):
                 return i
@@ -112,7 +113,7 @@ def run_compiled(m, d, *, nsteps, every, motor, cables, drag, rail, recorder, st
             mt.knots, mt.table, mt.slope, mt.cursor, mt.values, motor.kv, motor.ids,
             cables.ids, cables.G, cables.rot_qadr, cables.rot_dof, cables.L0_offset, cables.EA, cables.c,
             cables.jsrc, cables.jrow, cables.jcol, cables.dt, cables.tension, cables.stretch, cables.rest_length,
-            cables.slack_time, cables.min_tension, cables.max_tension,
+            cables.slack_time, cables.min_tension, cables.max_tension, cables.energy, d.energy,
             wt.knots, wt.table, wt.slope, wt.cursor, wt.values, drag.ids, drag.coef, drag.v6, drag.force,
             *rail_args, recorder.buffer, rec_row)
         recorder.rows = int(rec_row[0])

@@ -13,6 +13,8 @@ Channel names (all SI):
   hoists or drives the trolley to +Y)
 * per cable: ``<cable>_tension`` (N, never negative)
 * air force on the spreader: ``spreader_air_force_x|y|z`` (N), and the wind ``wind_x|y|z`` (m/s)
+* with ``record_energy``: ``energy_kinetic``, ``energy_potential`` (gravity, MuJoCo's tendon springs and
+  the cables' elastic energy) and ``energy_total`` (J)
 """
 
 from __future__ import annotations
@@ -27,9 +29,10 @@ from .plugins.cable import Cables
 
 
 @njit(cache=True)
-def snapshot_kernel(row, t, qpos, qvel, act, actuator_velocity, tension, force, wind):
+def snapshot_kernel(row, t, qpos, qvel, act, actuator_velocity, tension, force, wind, mj_energy, cable_energy):
     """Copy the raw state into one preallocated row: [t, qpos, qvel, act, actuator_velocity, tension,
-    force (flattened), wind]. Named channels are derived from these rows after the run."""
+    force (flattened), wind, MuJoCo's energy (potential, kinetic), cable energy]. Named channels are
+    derived from these rows after the run."""
     k = 0
     row[k] = t
     k += 1
@@ -55,6 +58,9 @@ def snapshot_kernel(row, t, qpos, qvel, act, actuator_velocity, tension, force, 
     for i in range(wind.size):
         row[k] = wind[i]
         k += 1
+    row[k] = mj_energy[0]
+    row[k + 1] = mj_energy[1]
+    row[k + 2] = cable_energy[0]
 
 
 class Recorder:
@@ -66,7 +72,7 @@ class Recorder:
         n_samples: Rows to preallocate.
     """
 
-    def __init__(self, crane: CraneModel, cables: Cables, drag: AirDrag, n_samples: int):
+    def __init__(self, crane: CraneModel, cables: Cables, drag: AirDrag, n_samples: int, energy: bool = False):
         m = crane.model
         self.cables, self.drag = cables, drag
         nq, nv, na, nu = m.nq, m.nv, m.na, m.nu
@@ -77,7 +83,8 @@ class Recorder:
         o_t = o_u + nu
         o_f = o_t + len(cables.names)
         o_w = o_f + 3 * len(drag.bodies)
-        width = o_w + 3
+        o_e = o_w + 3
+        width = o_e + 3
         self.buffer = np.zeros((n_samples, width))
         self.rows = 0
         # (name, unit, column in the raw row, offset added)
@@ -111,17 +118,22 @@ class Recorder:
                 spec.append((f"spreader_air_force_{a}", "N", o_f + 3 * k + i, 0.0))
         for i, a in enumerate("xyz"):
             spec.append((f"wind_{a}", "m/s", o_w + i, 0.0))
+        self._energy = o_e if energy else None
         self._spec = spec
         names = [s_[0] for s_ in spec]
         names[self._rpy_at:self._rpy_at] = ["spreader_roll", "spreader_pitch", "spreader_yaw"]
-        self.names = tuple(names)
         units = {s_[0]: s_[1] for s_ in spec}
         units.update(spreader_roll="rad", spreader_pitch="rad", spreader_yaw="rad")
+        if energy:
+            names += ["energy_kinetic", "energy_potential", "energy_total"]
+            units.update(energy_kinetic="J", energy_potential="J", energy_total="J")
+        self.names = tuple(names)
         self.units = {n: units[n] for n in self.names}
 
     def record(self, data: mujoco.MjData) -> None:
         snapshot_kernel(self.buffer[self.rows], data.time, data.qpos, data.qvel, data.act, data.actuator_velocity,
-                        self.cables.tension, self.drag.force, self.drag.wind_velocity)
+                        self.cables.tension, self.drag.force, self.drag.wind_velocity, data.energy,
+                        self.cables.energy)
         self.rows += 1
 
     def channels(self) -> dict[str, np.ndarray]:
@@ -132,6 +144,11 @@ class Recorder:
             out[name] = b[:, col] + off if off else b[:, col].copy()
         roll, pitch, yaw = quat_to_rpy(b[:, self._quat_col:self._quat_col + 4].T)
         out.update(spreader_roll=roll, spreader_pitch=pitch, spreader_yaw=yaw)
+        if self._energy is not None:
+            e = self._energy
+            out["energy_kinetic"] = b[:, e + 1].copy()
+            out["energy_potential"] = b[:, e] + b[:, e + 2]  # MuJoCo's (gravity, tendon springs) + cables
+            out["energy_total"] = out["energy_kinetic"] + out["energy_potential"]
         return {n: np.ascontiguousarray(out[n]) for n in self.names}
 
 

@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import re
 import warnings
 from collections.abc import Iterable, Mapping, Sequence
@@ -118,9 +119,11 @@ class Problem:
     example: str
 
     def __str__(self) -> str:
+        ex = f". Example: {self.example}" if self.example and "e.g." not in self.message else ""
+        if self.path and self.message.startswith(self.path):  # the message names key and value itself
+            return f"{self.message}{ex}"
         where = self.path or "scenario"
         got = "" if self.value is MISSING else f" = {_flow(self.value)}"
-        ex = f". Example: {self.example}" if self.example else ""
         return f"{where}{got}: {self.message}{ex}"
 
 
@@ -599,7 +602,7 @@ def read(path: str | Path, sets: Iterable[str] = ()) -> tuple[Scenario, Path]:
     if isinstance(data, Mapping):
         data = apply_sets(data, sets)
     sc = validate(data, source=str(path))
-    return sc, sc.model_path(path.parent)
+    return sc, Path(os.path.normpath(sc.model_path(path.parent)))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -631,6 +634,16 @@ class Checked:
     model_sha256: str
     max_timestep: float
     stiffest_mode: str
+
+
+def _nice_step(limit: float) -> float:
+    """A round time step (1, 2 or 5 x 10^n s) at most half of ``limit``."""
+    target = 0.5 * limit
+    exp = math.floor(math.log10(target))
+    for mant in (5.0, 2.0, 1.0):
+        if mant * 10.0 ** exp <= target:
+            return float(f"{mant * 10.0 ** exp:.3g}")
+    return float(f"{10.0 ** exp:.3g}")
 
 
 def _whole_steps(x: float, dt: float) -> bool:
@@ -798,7 +811,10 @@ def check(scenario: Scenario, model_path: str | Path) -> Checked:
     except ValueError as e:
         text = str(e)
         if text.startswith("timestep"):
-            raise ScenarioError([Problem("timestep", dt, text.split(" s is ", 1)[-1], "timestep: 1.0e-5")]) from None
+            msg = re.sub(r"\s*\(e\.g\. [^)]*\)", "", text.split(" s is ", 1)[-1])
+            hit = re.search(r"2/omega = ([0-9.eE+-]+) s", text)
+            good = _nice_step(float(hit.group(1))) if hit else 1.0e-5
+            raise ScenarioError([Problem("timestep", dt, msg, f"timestep: {_flow(good)}")]) from None
         raise ScenarioError([Problem("", MISSING, text, "")]) from None
     except SimulationError:
         res = None  # one step cannot tell; the real run will say
@@ -842,17 +858,21 @@ def resolved(checked: Checked, *, out_dir: str | Path, provenance: Mapping[str, 
              video_enabled: bool | None = None) -> dict[str, Any]:
     """The scenario as run, every default filled in, for ``scenario.resolved.yaml``.
 
-    ``model`` is written relative to ``out_dir`` so that ``quaycrane run OUT/scenario.resolved.yaml``
-    repeats the run; ``provenance`` holds the versions and the MJCF's hash.
+    ``model`` is written relative to ``out_dir`` when both lie in one project folder (absolute
+    otherwise), so that ``quaycrane run OUT/scenario.resolved.yaml`` repeats the run; ``provenance``
+    holds the versions and the MJCF's hash.
     """
-    import os
-
     sc = checked.scenario
     data = sc.model_dump(mode="python")
+    target, here = checked.model_path.resolve(), Path(out_dir).resolve()
     try:
-        model = os.path.relpath(checked.model_path.resolve(), Path(out_dir).resolve())
+        shared = os.path.commonpath([target, here])
     except ValueError:  # another drive (Windows)
-        model = str(checked.model_path.resolve())
+        shared = ""
+    if shared and Path(shared) != Path(shared).anchor and Path(shared) != Path.home():
+        model = os.path.relpath(target, here)  # the run folder and the MJCF share a project
+    else:
+        model = str(target)
     data["model"] = Path(model).as_posix()
     data["timestep"] = checked.timestep
     data["payload"] = {"mass": checked.payload_mass}

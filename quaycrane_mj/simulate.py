@@ -137,7 +137,7 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
              progress: Callable[[float, float], None] | None = None,
              frame_rate: float | None = None,
              on_frame: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None,
-             check_stability: bool = True, engine: str = "compiled") -> SimResult:
+             check_stability: bool = True, engine: str = "compiled", record_energy: bool = False) -> SimResult:
     """Run one hoist scenario and return its recorded channels.
 
     Args:
@@ -159,6 +159,8 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
         frame_rate: Rate (Hz) at which to call ``on_frame`` with the running simulation.
         on_frame: ``on_frame(model, data)``, e.g. a renderer grabbing a video frame.
         check_stability: Refuse a time step above the stiffest mode's explicit stability limit.
+        record_energy: Also record kinetic, potential and total energy (J); costs MuJoCo's energy
+            computation every step.
         engine: ``"compiled"`` (the fused loop, default) or ``"python"`` (the same kernels called from
             a Python loop through each plugin's ``before_step``; slower, for reference and debugging).
 
@@ -185,6 +187,8 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
         raise ValueError(f"timestep = {timestep!r}: must be a positive number of seconds, e.g. 1.0e-5")
     m.opt.timestep = dt
     m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET  # a blow-up must surface, not reset
+    if record_energy:
+        m.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
     if not (record_rate > 0 and math.isfinite(record_rate)):
         raise ValueError(f"record_rate = {record_rate!r}: must be a positive rate in Hz, e.g. 1000")
     nsteps = _steps(duration, dt, "duration")
@@ -231,7 +235,7 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
         p.reset(m, d)
 
     n_samples = nsteps // every + 1
-    rec = Recorder(crane_run, cables, drag, n_samples)
+    rec = Recorder(crane_run, cables, drag, n_samples, energy=record_energy)
     frame_steps: set[int] = set()
     if on_frame is not None:
         if not (frame_rate and frame_rate > 0 and math.isfinite(frame_rate)):
@@ -286,6 +290,11 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
         "min_tension": dict(zip(cables.names, cables.min_tension.tolist())),
         "max_tension": dict(zip(cables.names, cables.max_tension.tolist())),
         "stability": dataclasses.asdict(stab),
+        "initial_rest_length": dict(zip(cables.names, init.rest_length.tolist())),
+        "final_rest_length": dict(zip(cables.names, cables.rest_length.tolist())),
+        "final_qpos": d.qpos.tolist(),
+        "final_qvel": d.qvel.tolist(),
+        "final_act": d.act.tolist(),
         "wall_time": _time.perf_counter() - wall0,
     }
     return SimResult(channels=rec.channels(), units=rec.units, info=info)

@@ -70,13 +70,15 @@ def routing_matrix(m: mujoco.MjModel, cables=CABLES) -> tuple[np.ndarray, list[s
 
 @njit(cache=True)
 def cable_kernel(qpos, qvel, ten_length, ten_velocity, ten_J, qfrc, ids, G, rot_qadr, rot_dof, L0_offset, EA, c,
-                 jsrc, jrow, jcol, dt, tension, stretch, rest_length, slack_time, min_tension, max_tension):
+                 jsrc, jrow, jcol, dt, tension, stretch, rest_length, slack_time, min_tension, max_tension, energy):
     """Tensions, payout and generalised forces of all cables for one step (see the module docstring).
 
     ``jsrc``/``jrow``/``jcol``: for each nonzero of the cables' rows of MuJoCo's sparse tendon
-    Jacobian, its index in ``ten_J``, its cable and its dof. Adds to ``qfrc``; updates the outputs.
+    Jacobian, its index in ``ten_J``, its cable and its dof. Adds to ``qfrc``; updates the outputs;
+    ``energy[0]`` is the cables' elastic energy, sum of EA e^2 / (2 L0) over the taut ones (J).
     """
     n, nr = ids.size, rot_qadr.size
+    energy[0] = 0.0
     for i in range(n):
         L0 = L0_offset[i]
         rate = 0.0
@@ -88,6 +90,7 @@ def cable_kernel(qpos, qvel, ten_length, ten_velocity, ten_J, qfrc, ids, G, rot_
         F = 0.0
         extra = 0.0
         if e > 0.0:
+            energy[0] += 0.5 * k * e * e
             F = k * e + (c[i] / L0) * (ten_velocity[ids[i]] - rate)
             if F < 0.0:
                 F = 0.0
@@ -150,6 +153,7 @@ class Cables:
         self.slack_time = np.zeros(n)
         self.min_tension = np.full(n, np.inf)
         self.max_tension = np.zeros(n)
+        self.energy = np.zeros(1)
 
     def take_over(self, model: mujoco.MjModel) -> None:
         """Switch MuJoCo's two-way tendon spring/damper off for the cables; this plugin's replace them."""
@@ -178,4 +182,4 @@ class Cables:
         cable_kernel(data.qpos, data.qvel, data.ten_length, data.ten_velocity, data.ten_J, data.qfrc_applied,
                      self.ids, self.G, self.rot_qadr, self.rot_dof, self.L0_offset, self.EA, self.c,
                      self.jsrc, self.jrow, self.jcol, self.dt, self.tension, self.stretch, self.rest_length,
-                     self.slack_time, self.min_tension, self.max_tension)
+                     self.slack_time, self.min_tension, self.max_tension, self.energy)

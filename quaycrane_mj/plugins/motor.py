@@ -54,12 +54,14 @@ class AsynchronousMotors:
         self.kv = -m.actuator_biasprm[self.ids, 2].copy()  # C / d  (N m s/rad)
         self.d = 1.0 / m.actuator_dynprm[self.ids, 0]  # 1/s
         self.C = self.kv * self.d  # N m/rad
-        if np.any(self.kv <= 0) or np.any(~np.isfinite(self.d)) or np.any(self.d <= 0):
+        if np.any(self.kv <= 0) or np.any(~np.isfinite(self.d)) or np.any(self.d <= 0):  # MJCF check
             bad = MOTORS[int(np.argmin(self.kv))]
             raise ValueError(f"actuator {bad}: needs dynprm[0] = 1/d > 0 and biasprm[2] = -C/d < 0 "
                              f"(class 'motor' in quay_crane.xml)")
         parked = MotorCommand(speed=((0.0, 0.0),), brake=True)
         cmds = {n: commands.get(n, parked) for n in MOTORS}
+        self.powered = np.array([bool(cmds[n].power) for n in MOTORS])
+        self.kv = np.where(self.powered, self.kv, 0.0)  # a de-energised motor gives no torque
         self.inputs = InputTable([cmds[n].speed_series(n) for n in MOTORS])
         # Brake events, sorted by time: (t, equality id, engaged, qpos address, qpos0).
         events = []
@@ -78,7 +80,7 @@ class AsynchronousMotors:
 
     def reset(self, model: mujoco.MjModel, data: mujoco.MjData, torque: np.ndarray | None = None) -> None:
         """Start the motors at shaft torque ``torque`` (N m, default 0) and apply the t <= 0 brake states."""
-        data.act[self.act_adr] = 0.0 if torque is None else torque
+        data.act[self.act_adr] = 0.0 if torque is None else np.where(self.powered, torque, 0.0)
         self.inputs.rewind()
         self._k = 0
         self.apply_events(data, data.time)

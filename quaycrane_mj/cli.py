@@ -1,0 +1,251 @@
+"""The ``quaycrane`` command: run, validate and inspect hoist scenarios.
+
+::
+
+    quaycrane run SCENARIO.yaml [--out DIR] [--set KEY=VALUE ...] [--video] [--quiet] [--debug]
+    quaycrane validate SCENARIO.yaml [--set KEY=VALUE ...]
+    quaycrane info MJCF
+
+Exit status: 0 success; 2 bad input (the scenario, a ``--set``, the MJCF, the output folder);
+1 the run failed (the simulation diverged, or the video could not be rendered); 130 interrupted.
+Errors are one message on stderr; ``--debug`` adds the traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import sys
+import time
+import traceback
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TextIO
+
+from . import __version__
+from .model import ModelError
+from .simulate import SimulationError, simulate
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+class Progress:
+    """``progress(t, duration)`` callback: a status line on ``stream`` once a run takes over ``after`` s.
+
+    On a terminal the line is rewritten in place; otherwise (a log) a line is printed every 10 %.
+    """
+
+    def __init__(self, label: str, stream: TextIO | None = None, after: float = 1.0):
+        self.label = label
+        self.stream = stream or sys.stderr
+        self.after = after
+        self.t0 = time.perf_counter()
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self._last_decile = -1
+        self._shown = False
+        self._start: tuple[float, float] | None = None  # (wall, t) of the first call: the loop's start
+
+    def __call__(self, t: float, duration: float) -> None:
+        now = time.perf_counter()
+        if self._start is None:
+            self._start = (now, t)
+        wall = now - self.t0
+        if (wall < self.after and t < duration) or t <= self._start[1]:
+            return
+        if not self._shown and t >= duration:
+            return  # a short run: nothing to report
+        frac = min(1.0, t / duration) if duration > 0 else 1.0
+        rate = (t - self._start[1]) / max(now - self._start[0], 1e-9)  # simulated s per wall s
+        line = f"{self.label}: t = {t:.3f} / {duration:g} s ({100 * frac:3.0f} %), {wall:.0f} s elapsed"
+        if frac < 1:
+            line += f", ~{(duration - t) / rate:.0f} s left"
+        if self.tty:
+            self.stream.write("\r" + line.ljust(78) + ("\n" if frac >= 1 else ""))
+        else:
+            decile = int(10 * frac + 1e-9)
+            if decile == self._last_decile:
+                return
+            self._last_decile = decile
+            self.stream.write(line + "\n")
+        self._shown = True
+        self.stream.flush()
+
+
+def _parser() -> argparse.ArgumentParser:
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--debug", action="store_true", help="show the full traceback of an error")
+    sets = argparse.ArgumentParser(add_help=False)
+    sets.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                      help="override a scenario value; dotted keys, YAML values: --set payload.mass=1.5 "
+                           "--set wind.velocity=[0,5,0] --set parameters.cable.stiffness=5e5 (repeatable)")
+    p = argparse.ArgumentParser(prog="quaycrane", description="MuJoCo simulator of a scaled container quay crane: "
+                                "run YAML hoist scenarios, get time series, metrics, the paper's figures, videos.")
+    p.add_argument("--version", action="version", version=f"quaycrane-mj {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    run = sub.add_parser("run", parents=[common, sets], help="run a scenario and write its results",
+                         description="Run a scenario; write timeseries.csv/.npz, metrics.json, "
+                                     "scenario.resolved.yaml, figures/ and (with --video) video.mp4 into DIR.")
+    run.add_argument("scenario", metavar="SCENARIO.yaml")
+    run.add_argument("--out", metavar="DIR", help="output folder (default: runs/<scenario name>); replaced "
+                     "whole on success, untouched on failure")
+    run.add_argument("--video", action="store_true", help="render video.mp4 (as video.enabled: true)")
+    run.add_argument("--quiet", action="store_true", help="no progress or summary output")
+    val = sub.add_parser("validate", parents=[common, sets], help="check a scenario without running it")
+    val.add_argument("scenario", metavar="SCENARIO.yaml")
+    info = sub.add_parser("info", parents=[common], help="list an MJCF's bodies, motors, cables, cameras and "
+                          "the parameters --set parameters.NAME= can change")
+    info.add_argument("mjcf", metavar="MJCF")
+    return p
+
+
+def _provenance(model_sha256: str) -> dict[str, str]:
+    import mujoco
+    import numpy as np
+
+    return {"quaycrane_mj_version": __version__, "mujoco_version": mujoco.__version__,
+            "numpy_version": np.__version__, "python_version": platform.python_version(),
+            "model_sha256": model_sha256}
+
+
+def _cmd_validate(args) -> int:
+    from .scenario import load_scenario
+
+    c = load_scenario(args.scenario, args.sets)
+    sc = c.scenario
+    print(f"{args.scenario}: valid scenario {sc.name!r}: {sc.duration:g} s at timestep {c.timestep:g} s "
+          f"(stability limit {c.max_timestep:.3g} s, {c.stiffest_mode}), MJCF {c.model_path}")
+    return EXIT_OK
+
+
+def _cmd_run(args) -> int:
+    from .model import load
+    from .render import VideoRecorder
+    from .results import motor_rotors, staged_output, write_figures, write_metrics, write_timeseries
+    from .scenario import dump_yaml, load_scenario, resolved
+
+    checked = load_scenario(args.scenario, args.sets)
+    sc = checked.scenario
+    video = bool(args.video or sc.video.enabled)
+    out = Path(args.out) if args.out else Path("runs") / sc.name
+    say = (lambda *a: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr))
+    if sc.provenance is not None and sc.provenance.model_sha256 != checked.model_sha256:
+        say(f"warning: {checked.model_path} has changed since this scenario was resolved (sha256 "
+            f"{sc.provenance.model_sha256[:12]}... then, {checked.model_sha256[:12]}... now)")
+    progress = None if args.quiet else Progress(sc.name)
+    kwargs = sc.simulate_kwargs()
+    kwargs["timestep"] = checked.timestep
+    with staged_output(out) as tmp:
+        recorder = None
+        if video:
+            recorder = VideoRecorder(tmp / "video.mp4", camera=sc.video.camera, width=sc.video.width,
+                                     height=sc.video.height, fps=sc.video.fps)
+            kwargs.update(frame_rate=sc.video.fps, on_frame=recorder)
+        try:
+            res = simulate(checked.model_path, progress=progress, **kwargs)
+        finally:
+            if recorder is not None:
+                recorder.close()
+        write_timeseries(tmp, res.channels)
+        write_metrics(tmp, res, scenario=sc.name)
+        write_figures(tmp / "figures", res, rotors=motor_rotors(load(checked.model_path).model), title=sc.name)
+        doc = resolved(checked, out_dir=out, provenance=_provenance(str(res.info["model_sha256"])),
+                       video_enabled=video)
+        sets = "".join(f"\n#   --set {x}" for x in args.sets)
+        (tmp / "scenario.resolved.yaml").write_text(
+            f"# Resolved by quaycrane {__version__} from {args.scenario}{' with' if sets else ''}{sets}\n"
+            f"# Every value the run used; repeat it with:\n"
+            f"#   quaycrane run {out / 'scenario.resolved.yaml'} --out {out}\n" + dump_yaml(doc), encoding="utf-8")
+    if not args.quiet:
+        n = len(res["time"])
+        extra = f", video.mp4 ({recorder.frames} frames)" if recorder is not None else ""
+        print(f"{out}: timeseries.csv ({n} samples x {len(res.channels)} channels), timeseries.npz, metrics.json, "
+              f"scenario.resolved.yaml, figures/{extra}  [{res.info['wall_time']:.1f} s]")
+    return EXIT_OK
+
+
+def _cmd_info(args) -> int:
+    from .model import CABLES, MOTORS, load, parameter_table
+    from .simulate import PLUGIN_PARAMETERS
+
+    crane = load(args.mjcf)
+    m = crane.model
+    w = print
+    w(f"MJCF     {crane.path}  (sha256 {crane.sha256})")
+    w(f"timestep {m.opt.timestep:g} s   payload {crane.payload_mass:.6g} kg   "
+      f"offscreen buffer {m.vis.global_.offwidth} x {m.vis.global_.offheight} px")
+    w(f"\nbodies ({m.nbody - 1}): " + ", ".join(m.body(i).name for i in range(1, m.nbody)))
+    w("\nmotors (scenario key motors.NAME):")
+    for n in MOTORS:
+        a = m.actuator(n)
+        w(f"  {n:20s} drives joint {m.joint(int(a.trnid[0])).name}, gear U = {float(a.gear[0]):g}")
+    w("\ncables (recorded as NAME_tension, N):")
+    for n in CABLES:
+        t = m.tendon(n)
+        w(f"  {n:16s} stiffness {float(t.stiffness[0]):.6g} N/m, damping {float(t.damping[0]):.6g} N s/m, "
+          f"length {float(m.tendon_length0[t.id]):.6g} m")
+    cams = [m.camera(i).name for i in range(m.ncam)]
+    w("\ncameras (video.camera): " + (", ".join(cams) or "none"))
+    table = parameter_table(m)
+    rows = [(k, f"{p.get(m):.6g}", p.unit, p.doc) for k, p in table.items()]
+    rows += [(k, f"{v[0]:.6g}", v[1], v[2] + " (plugin parameter)") for k, v in PLUGIN_PARAMETERS.items()]
+    w(f"\nparameters ({len(rows)}; scenario parameters: {{NAME: VALUE}}, or --set parameters.NAME=VALUE):")
+    wk = max(len(r[0]) for r in rows)
+    wv = max(len(r[1]) for r in rows)
+    wu = max(len(r[2]) for r in rows)
+    for k, v, u, doc in rows:
+        w(f"  {k:{wk}s}  {v:>{wv}s} {u:{wu}s}  {doc}")
+    w("\nother scenario keys: payload.mass (kg), initial.spreader_height (m), initial.spreader_offset (m), "
+      "initial.spreader_velocity (m/s), wind.velocity (m/s), duration (s), timestep (s), record_rate (Hz), video.*")
+    return EXIT_OK
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``quaycrane`` console script.
+
+    Args:
+        argv: Arguments without the program name; None reads ``sys.argv[1:]``.
+
+    Returns:
+        The exit status (0 ok, 1 the run failed, 2 bad input, 130 interrupted).
+    """
+    from .render import RenderError
+    from .results import OutputError
+    from .scenario import ScenarioError
+
+    parser = _parser()
+    args = parser.parse_args(argv)
+    commands = {"run": _cmd_run, "validate": _cmd_validate, "info": _cmd_info}
+    try:
+        return commands[args.command](args)
+    except (ScenarioError, ModelError, OutputError, FileNotFoundError, ValueError) as e:
+        code, kind = EXIT_BAD_INPUT, "error"
+        err = e
+    except (SimulationError, RenderError) as e:
+        code, kind = EXIT_FAILED, "run failed"
+        err = e
+    except KeyboardInterrupt as e:
+        code, kind = EXIT_INTERRUPTED, "interrupted"
+        err = e
+    except OSError as e:
+        code, kind = EXIT_FAILED, "run failed" if args.command == "run" else "error"
+        err = e
+    except Exception as e:  # noqa: BLE001 (a bug: still one message; --debug shows where)
+        code, kind = EXIT_FAILED, "internal error"
+        err = RuntimeError(f"{type(e).__name__}: {e} (rerun with --debug for the traceback, and please report it)")
+        if args.debug:
+            err = e
+    if args.debug:
+        traceback.print_exception(err, file=sys.stderr)
+    if code == EXIT_INTERRUPTED:
+        where = " (no results written; an earlier run's output is untouched)" if args.command == "run" else ""
+        print(f"quaycrane: interrupted{where}", file=sys.stderr)
+    else:
+        msg = str(err)
+        if isinstance(err, (SimulationError, RenderError)) and args.command == "run":
+            msg += " (no results written; an earlier run's output is untouched)"
+        print(f"quaycrane: {kind}: {msg}", file=sys.stderr)
+    return code
+
+
+if __name__ == "__main__":  # python -m quaycrane_mj.cli
+    sys.exit(main())

@@ -1,0 +1,361 @@
+"""The files a run leaves in its output folder, and how they get there atomically.
+
+``OUT/``
+
+* ``timeseries.csv``: header row of channel names (``time``, ``spreader_z``, ...: SI units, listed in
+  :mod:`quaycrane_mj.recording` and in ``metrics.json``'s ``channel_units``), then one row per sample,
+  every number in ``%.17g`` (round-trips to the same float64), ``\\n`` line ends. The same scenario on
+  the same machine gives the same bytes.
+* ``timeseries.npz``: the same arrays, one per channel name.
+* ``metrics.json``: the paper's metrics (:func:`quaycrane_mj.metrics.hoist_metrics`), each as
+  ``{"value", "unit", "doc"}``, and per cable its peak and minimum tension and slack time over every
+  time step of the run (not only the recorded samples).
+* ``scenario.resolved.yaml``: the scenario with every default filled in, plus versions and the MJCF's
+  hash (:func:`quaycrane_mj.scenario.resolved`).
+* ``figures/fig4_motor_speeds.png`` .. ``fig8_trolley.png``: the paper's Figures 4-8.
+* ``video.mp4`` when the run renders one (:mod:`quaycrane_mj.render`).
+
+:func:`staged_output` makes the folder appear whole or not at all: everything is written into a
+hidden sibling ``.NAME.partial-XXXX``, which replaces ``OUT`` only when the run has succeeded; a failed
+or interrupted run removes its partial folder and leaves an earlier ``OUT`` untouched.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import shutil
+import tempfile
+from collections.abc import Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+#: ``printf`` format of every number in ``timeseries.csv``: 17 significant digits round-trip a float64.
+CSV_FORMAT = "%.17g"
+#: The file whose presence marks a folder as a ``quaycrane run`` output (so ``--out`` may replace it).
+MARKER = "scenario.resolved.yaml"
+FIGURES = ("fig4_motor_speeds.png", "fig5_cargo_vertical_velocity.png", "fig6_cargo_displacement.png",
+           "fig7_sheave_speeds.png", "fig8_trolley.png")
+
+
+class OutputError(ValueError):
+    """The output folder cannot be used (it is a file, or a folder that is not a run's output)."""
+
+
+# --------------------------------------------------------------------------------------------------
+# Atomic output folder
+
+
+@contextlib.contextmanager
+def staged_output(out: str | Path) -> Iterator[Path]:
+    """Write a run's files into a temporary sibling of ``out``; swap it into place on success.
+
+    Args:
+        out: The output folder. It may not exist yet, be empty, or hold an earlier run (a folder with
+            ``scenario.resolved.yaml``); anything else is refused, so that ``--out ~`` cannot replace a
+            home folder.
+
+    Yields:
+        The temporary folder to write into.
+
+    Raises:
+        OutputError: ``out`` is a file, or a non-empty folder that is not a run's output.
+    """
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"--out {out}: is a file; give a folder, e.g. --out runs/my_run")
+    if out.is_dir() and any(out.iterdir()) and not (out / MARKER).is_file():
+        raise OutputError(f"--out {out}: the folder exists and is not a quaycrane run's output (it has no {MARKER}); "
+                          f"a run replaces its whole output folder, so give a new or empty one, e.g. "
+                          f"--out runs/{out.name or 'my_run'}")
+    parent = out.absolute().parent
+    parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.absolute().name}.partial-", dir=parent))
+    try:
+        yield tmp
+        _swap_into_place(tmp, out.absolute())
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def _swap_into_place(new: Path, out: Path) -> None:
+    """Replace ``out`` by ``new`` (two renames; on failure the earlier ``out`` is put back)."""
+    if not out.exists():
+        os.rename(new, out)
+        return
+    old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
+    os.rename(out, old)  # onto an empty folder: allowed on POSIX
+    try:
+        os.rename(new, out)
+    except BaseException:
+        os.rename(old, out)
+        raise
+    shutil.rmtree(old, ignore_errors=True)
+
+
+# --------------------------------------------------------------------------------------------------
+# Time series
+
+
+def write_timeseries(folder: str | Path, channels: Mapping[str, np.ndarray]) -> tuple[Path, Path]:
+    """Write ``timeseries.csv`` and ``timeseries.npz``.
+
+    Args:
+        folder: Where to write.
+        channels: Name -> 1-D array, all the same length, ``time`` first.
+
+    Returns:
+        The two paths.
+    """
+    folder = Path(folder)
+    names = list(channels)
+    table = np.column_stack([np.asarray(channels[n], dtype=np.float64) for n in names])
+    csv = folder / "timeseries.csv"
+    with open(csv, "w", encoding="ascii", newline="\n") as f:
+        f.write(",".join(names) + "\n")
+        np.savetxt(f, table, fmt=CSV_FORMAT, delimiter=",", newline="\n")
+    npz = folder / "timeseries.npz"
+    np.savez(npz, **{n: np.asarray(channels[n], dtype=np.float64) for n in names})
+    return csv, npz
+
+
+def read_timeseries_csv(path: str | Path) -> dict[str, np.ndarray]:
+    """Read a ``timeseries.csv`` back into name -> array."""
+    with open(path, encoding="ascii") as f:
+        names = f.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return {n: data[:, i] for i, n in enumerate(names)}
+
+
+# --------------------------------------------------------------------------------------------------
+# Metrics
+
+
+def _json_number(x: float) -> float | None:
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def metrics_document(res, *, scenario: str = "") -> dict[str, Any]:
+    """The content of ``metrics.json`` for a :class:`~quaycrane_mj.simulate.SimResult`.
+
+    The paper's metrics need a record of at least two seconds (their final value is the mean of the last
+    second); for a shorter run every metric is present with ``"value": null`` and a note. A metric that is
+    not finite (e.g. a ratio over a zero displacement) is also written as null.
+
+    Returns:
+        ``{"scenario", "duration", "metrics": {name: {"value", "unit", "doc"}}, "cables": {cable:
+        {"peak_tension", "min_tension", "slack_time"}}, "notes": [...], "channel_units": {...}}``.
+    """
+    from .metrics import hoist_metrics
+
+    notes: list[str] = []
+    try:
+        with np.errstate(all="ignore"):
+            found = hoist_metrics(res)
+        values = {k: _json_number(m.value) for k, m in found.items()}
+    except ValueError as e:
+        notes.append(f"the paper's metrics are not available for this run: {e}")
+        found = _metric_catalogue(res)
+        values = {k: None for k in found}
+    metrics = {k: {"value": values[k], "unit": m.unit, "doc": m.doc} for k, m in found.items()}
+    if not notes:
+        nonfinite = [k for k, v in values.items() if v is None]
+        if nonfinite:
+            notes.append(f"not finite for this run, written as null: {', '.join(nonfinite)}")
+    info = res.info
+    cables = {}
+    for c in info.get("max_tension", {}):
+        cables[c] = {
+            "peak_tension": {"value": _json_number(info["max_tension"][c]), "unit": "N",
+                             "doc": "largest tension over every time step"},
+            "min_tension": {"value": _json_number(info["min_tension"][c]), "unit": "N",
+                            "doc": "smallest tension over every time step (0: the cable went slack)"},
+            "slack_time": {"value": _json_number(info["slack_time"][c]), "unit": "s",
+                           "doc": "total time the cable was slack (stretch <= 0)"},
+        }
+    t = res["time"]
+    return {
+        "scenario": scenario,
+        "duration": {"value": float(info.get("duration", t[-1] - t[0])), "unit": "s", "doc": "simulated time"},
+        "metrics": metrics,
+        "cables": cables,
+        "notes": notes,
+        "channel_units": dict(res.units),
+    }
+
+
+def _metric_catalogue(res):
+    """The metrics' names, units and docs, from :func:`hoist_metrics` on a 3 s record of zeros."""
+    from .metrics import hoist_metrics
+    from .simulate import SimResult
+
+    t = np.linspace(0.0, 3.0, 301)
+    fake = SimResult(channels={n: (t if n == "time" else np.zeros_like(t)) for n in res.channels},
+                     units=res.units, info={"slack_time": {}})
+    with np.errstate(all="ignore"):
+        return hoist_metrics(fake)
+
+
+def write_metrics(folder: str | Path, res, *, scenario: str = "") -> Path:
+    """Write ``metrics.json`` (see :func:`metrics_document`)."""
+    path = Path(folder) / "metrics.json"
+    path.write_text(json.dumps(metrics_document(res, scenario=scenario), indent=2, allow_nan=False) + "\n",
+                    encoding="utf-8")
+    return path
+
+
+# --------------------------------------------------------------------------------------------------
+# Figures
+
+
+def motor_rotors(model) -> dict[str, list[str]]:
+    """Per motor, the rotor bodies its shaft drives: its own pulley, then what belts couple to it.
+
+    Follows the fixed tendons (belts) from the motor's joint through other hinge joints, e.g.
+    ``motor_hoist_left -> [pulley_11, drum_left]``, ``motor_trolley -> [pulley_3, pulley_4]``.
+
+    Args:
+        model: A compiled ``mujoco.MjModel`` of the crane.
+    """
+    import mujoco
+
+    from .model import MOTORS
+
+    m = model
+    links: dict[int, set[int]] = {}
+    for t in range(m.ntendon):
+        if m.tendon_type[t] != mujoco.mjtTendon.mjTENDON_FIXED:
+            continue
+        joints = [int(m.wrap_objid[k]) for k in range(m.tendon_adr[t], m.tendon_adr[t] + m.tendon_num[t])]
+        hinges = [j for j in joints if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+        for a in hinges:
+            links.setdefault(a, set()).update(h for h in hinges if h != a)
+    out = {}
+    for motor in MOTORS:
+        try:
+            a = m.actuator(motor).id
+        except KeyError:
+            continue
+        start = int(m.actuator_trnid[a, 0])
+        order, todo = [], [start]
+        while todo:
+            j = todo.pop(0)
+            if j in order:
+                continue
+            order.append(j)
+            todo.extend(sorted(links.get(j, ())))
+        out[motor] = [m.body(int(m.jnt_bodyid[j])).name for j in order]
+    return out
+
+
+def _figure(nrows: int, ncols: int, title: str, size=(10.0, 6.0)):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=size, dpi=100, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(nrows, ncols, squeeze=False, sharex=True)
+    fig.suptitle(title)
+    for ax in axes.flat:
+        ax.grid(True, alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("time t (s)")
+    return fig, axes
+
+
+def _save(fig, path: Path) -> Path:
+    fig.savefig(path, metadata={"Software": None})
+    return path
+
+
+def write_figures(folder: str | Path, res, *, rotors: Mapping[str, Sequence[str]] | None = None,
+                  title: str = "") -> list[Path]:
+    """Plot the paper's Figures 4-8 from a run into ``folder`` (PNG, Agg; no display needed).
+
+    * Fig. 4: per motor, the shaft speed and the speeds of the pulleys/drums it drives (rad/s);
+    * Fig. 5: the cargo's (spreader's) vertical velocity (m/s);
+    * Fig. 6: the cargo's Y and Z displacement from its initial position (m);
+    * Fig. 7: the spreader sheaves' angular velocities (rad/s);
+    * Fig. 8: the trolley's horizontal and vertical velocities (m/s) and their phase portraits
+      (velocity against displacement from the initial position).
+
+    Args:
+        folder: Where to write (created if missing).
+        res: The :class:`~quaycrane_mj.simulate.SimResult`.
+        rotors: Per motor name, the rotor bodies it drives (:func:`motor_rotors`); default: none.
+        title: Prefix of every figure's title (e.g. the scenario name).
+
+    Returns:
+        The PNG paths, in figure order.
+    """
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    t = res["time"]
+    pre = f"{title}: " if title else ""
+    paths = []
+    rotors = dict(rotors or {})
+    motors = [n[:-len("_speed")] for n in res.names if n.startswith("motor_") and n.endswith("_speed")]
+
+    fig, ax = _figure(2, max(1, len(motors)), f"{pre}Fig. 4 - motor and pulley angular velocities",
+                      size=(4.0 * max(1, len(motors)), 6.0))
+    for j, motor in enumerate(motors):
+        ax[0, j].plot(t, res[f"{motor}_speed"], color="C0")
+        ax[0, j].set_title(f"({chr(97 + j)}) {motor}")
+        ax[0, j].set_ylabel("motor shaft speed (rad/s)")
+        for k, body in enumerate(rotors.get(motor, ())):
+            if f"{body}_speed" in res.channels:
+                ax[1, j].plot(t, res[f"{body}_speed"], color=f"C{k + 1}", label=body)
+        ax[1, j].set_ylabel("pulley / drum speed (rad/s)")
+        if ax[1, j].lines:
+            ax[1, j].legend(loc="best", fontsize="small")
+    paths.append(_save(fig, folder / FIGURES[0]))
+
+    fig, ax = _figure(1, 1, f"{pre}Fig. 5 - vertical velocity of the cargo", size=(8.0, 4.5))
+    ax[0, 0].plot(t, res["spreader_vz"])
+    ax[0, 0].set_ylabel("spreader vertical velocity v_z (m/s)")
+    paths.append(_save(fig, folder / FIGURES[1]))
+
+    fig, ax = _figure(2, 1, f"{pre}Fig. 6 - cargo horizontal (Y) and vertical (Z) displacement", size=(8.0, 6.0))
+    for i, axis in enumerate("yz"):
+        x = res[f"spreader_{axis}"]
+        ax[i, 0].plot(t, x - x[0], color=f"C{i}")
+        ax[i, 0].set_ylabel(f"{axis.upper()} displacement {axis}(t) - {axis}(0) (m)")
+    paths.append(_save(fig, folder / FIGURES[2]))
+
+    fig, ax = _figure(1, 1, f"{pre}Fig. 7 - angular velocities of the spreader sheaves", size=(8.0, 4.5))
+    for k, n in enumerate(x for x in res.names if x.startswith("sheave_") and x.endswith("_speed")):
+        ax[0, 0].plot(t, res[n], color=f"C{k}", label=n[:-len("_speed")], lw=1.0)
+    ax[0, 0].set_ylabel("sheave speed about its hinge axis (rad/s)")
+    if ax[0, 0].lines:
+        ax[0, 0].legend(loc="best", fontsize="small")
+    paths.append(_save(fig, folder / FIGURES[3]))
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(10.0, 7.5), dpi=100, layout="constrained")
+    FigureCanvasAgg(fig)
+    fig.suptitle(f"{pre}Fig. 8 - trolley vibrations")
+    ax = fig.subplots(2, 2, squeeze=False)
+    for row, (axis, word) in enumerate((("y", "horizontal"), ("z", "vertical"))):
+        v = res[f"trolley_v{axis}"]
+        q = res[f"trolley_{axis}"]
+        a, b = ax[row, 0], ax[row, 1]
+        a.plot(t, v, color=f"C{row}")
+        a.set_title(f"({'ac'[row]}) {word} velocity of the trolley")
+        a.set_xlabel("time t (s)")
+        a.set_ylabel(f"v_{axis} (m/s)")
+        b.plot(q - q[0], v, color=f"C{row}", lw=0.8)
+        b.set_title(f"({'bd'[row]}) phase portrait, {word}")
+        b.set_xlabel(f"{axis.upper()} displacement {axis}(t) - {axis}(0) (m)")
+        b.set_ylabel(f"v_{axis} (m/s)")
+        for x in (a, b):
+            x.grid(True, alpha=0.3)
+    paths.append(_save(fig, folder / FIGURES[4]))
+    return paths
