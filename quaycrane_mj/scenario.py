@@ -46,7 +46,7 @@ from typing import Annotated, Any, Literal, get_args, get_origin
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .commands import MotorCommand, Wind
 from .model import MOTORS, ModelError
@@ -180,9 +180,18 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, validate_default=False)
 
 
-Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
-TimeValue = Annotated[list[float], Field(min_length=2, max_length=2)]
-TimeVec3 = Annotated[list[float], Field(min_length=4, max_length=4)]
+def _length(n: int, what: str):
+    def check(v: list[float]) -> list[float]:
+        if len(v) != n:
+            raise ValueError(f"expected exactly {n} numbers {what}, got {len(v)}")
+        return v
+
+    return AfterValidator(check)
+
+
+Vec3 = Annotated[list[float], _length(3, "[x, y, z]")]
+TimeValue = Annotated[list[float], _length(2, "[t, value] per row")]
+TimeVec3 = Annotated[list[float], _length(4, "[t, vx, vy, vz] per row")]
 
 
 def _check_times(rows: Sequence[Sequence[float]], what: str) -> None:
