@@ -4,13 +4,43 @@ from __future__ import annotations
 
 import copy
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
-from _cli_support import SCENE, SCRIPTS, VALID, valid_doc  # noqa: F401 (fixture)
 
 from quaycrane_mj import scenario as S
 from quaycrane_mj.commands import MotorCommand, Wind
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENE = ROOT / "mjcf" / "scaled_prototype" / "scene.xml"
+SCRIPTS = ROOT / "scripts"
+
+#: One valid scenario document: every test breaks one field of a copy of it.
+VALID = {
+    "schema_version": 1,
+    "name": "unit_test",
+    "model": str(SCENE),
+    "duration": 0.05,
+    "timestep": 1.0e-5,
+    "record_rate": 1000,
+    "payload": {"mass": 0.765},
+    "initial": {"spreader_height": 1.0, "spreader_offset": [0, 0, 0], "spreader_velocity": [0, 0, 0]},
+    "motors": {
+        "motor_hoist_left": {"speed": [[0.0, 157.08]]},
+        "motor_hoist_right": {"speed": [[0.0, 157.08]]},
+        "motor_trolley": {"brake": True},
+    },
+    "wind": {"velocity": [0, 0, 0]},
+    "parameters": {},
+    "video": {"enabled": False, "camera": "side", "fps": 30, "width": 640, "height": 480},
+}
+
+
+@pytest.fixture
+def valid_doc() -> dict:
+    """A fresh deep copy of :data:`VALID`."""
+    return copy.deepcopy(VALID)
 
 DELETE = object()
 
