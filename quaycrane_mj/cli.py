@@ -41,7 +41,7 @@ class Progress:
         self.after = after
         self.t0 = time.perf_counter()
         self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
-        self._last_decile = -1
+        self._last_decile = 0
         self._shown = False
         self._start: tuple[float, float] | None = None  # (wall, t) of the first call: the loop's start
 
@@ -180,9 +180,9 @@ def _cmd_info(args) -> int:
         w(f"  {n:20s} drives joint {m.joint(int(a.trnid[0])).name}, gear U = {float(a.gear[0]):g}")
     w("\ncables (recorded as NAME_tension, N):")
     for n in CABLES:
-        t = m.tendon(n)
-        w(f"  {n:16s} stiffness {float(t.stiffness[0]):.6g} N/m, damping {float(t.damping[0]):.6g} N s/m, "
-          f"length {float(m.tendon_length0[t.id]):.6g} m")
+        i = m.tendon(n).id
+        w(f"  {n:16s} stiffness {float(m.tendon_stiffness[i]):.6g} N/m, damping {float(m.tendon_damping[i]):.6g} "
+          f"N s/m, length {float(m.tendon_length0[i]):.6g} m")
     cams = [m.camera(i).name for i in range(m.ncam)]
     w("\ncameras (video.camera): " + (", ".join(cams) or "none"))
     table = parameter_table(m)
@@ -226,6 +226,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt as e:
         code, kind = EXIT_INTERRUPTED, "interrupted"
         err = e
+    except BrokenPipeError:  # `quaycrane info ... | head`: the reader has all it wanted
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK
     except OSError as e:
         code, kind = EXIT_FAILED, "run failed" if args.command == "run" else "error"
         err = e

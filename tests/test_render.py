@@ -1,0 +1,84 @@
+"""Offscreen video: a short clip rendered from the running simulation, read back frame by frame."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+import quaycrane_mj as qc
+from quaycrane_mj import cli, render
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENE = ROOT / "mjcf" / "scaled_prototype" / "scene.xml"
+PAPER = ROOT / "scripts" / "paper_hoist.yaml"
+HOIST = {m: qc.MotorCommand(speed=[(0.0, 157.08)]) for m in ("motor_hoist_left", "motor_hoist_right")}
+
+
+def test_short_clip_from_the_cli(tmp_path, capsys):
+    out = tmp_path / "clip"
+    code = cli.main(["run", str(PAPER), "--out", str(out), "--quiet", "--video", "--set", "duration=0.2",
+                     "--set", "video.fps=30", "--set", "video.width=160", "--set", "video.height=120",
+                     "--set", "video.camera=spreader"])
+    assert code == 0, capsys.readouterr().err
+    frames, fps = render.read_video(out / "video.mp4")
+    # frames at t = 0, 1/30, ..., 6/30 s: floor(0.2 * 30) + 1
+    assert frames.shape == (7, 120, 160, 3)
+    assert fps == pytest.approx(30.0)
+    assert frames.std() > 5  # a picture, not a blank frame
+    assert (out / "video.mp4").read_bytes()[4:8] == b"ftyp"  # an MP4 container
+
+
+def test_recorder_takes_frames_from_the_running_simulation(tmp_path):
+    seen = []
+    rec = render.VideoRecorder(tmp_path / "v.mp4", camera="side", width=96, height=64, fps=50)
+
+    def on_frame(m, d):
+        seen.append(d.time)
+        rec(m, d)
+
+    with rec:
+        qc.simulate(SCENE, duration=0.1, motors=HOIST, frame_rate=50, on_frame=on_frame)
+    assert rec.frames == 6 and len(seen) == 6
+    np.testing.assert_allclose(seen, np.arange(6) / 50, atol=2e-5)  # at the video's rate, in simulated time
+    frames, _ = render.read_video(tmp_path / "v.mp4")
+    assert frames.shape == (6, 64, 96, 3)
+    with pytest.raises(render.RenderError, match="no such camera"):
+        render.VideoRecorder(tmp_path / "w.mp4", camera="nope", width=96, height=64, fps=10)(
+            mujoco.MjModel.from_xml_path(str(SCENE)), None)
+
+
+def test_missing_gl_says_what_to_install(tmp_path, monkeypatch, capsys):
+    def no_gl(*a, **kw):
+        raise mujoco.FatalError("an OpenGL platform library has not been loaded into this process")
+
+    monkeypatch.setattr(mujoco, "Renderer", no_gl)
+    m = mujoco.MjModel.from_xml_path(str(SCENE))
+    with pytest.raises(render.RenderError) as e:
+        render.VideoRecorder(tmp_path / "v.mp4", camera="side", width=64, height=48, fps=10)(m, mujoco.MjData(m))
+    msg = str(e.value)
+    assert "libegl1" in msg and "libgl1-mesa-dri" in msg and "MUJOCO_GL" in msg
+    # through the CLI: exit 1, one message, no half-written folder
+    code = cli.main(["run", str(PAPER), "--out", str(tmp_path / "o"), "--quiet", "--video", "--set", "duration=0.05"])
+    err = capsys.readouterr().err
+    assert code == 1 and "libegl1" in err and "Traceback" not in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_mujoco_gl_defaults_to_egl():
+    env = {k: v for k, v in os.environ.items() if k != "MUJOCO_GL"}
+    code = ("import quaycrane_mj.render as r, os; r.ensure_gl_backend(); "
+            "from mujoco.rendering.classic import gl_context as g; print(os.environ['MUJOCO_GL'], g._MUJOCO_GL)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    if sys.platform.startswith("linux"):
+        assert r.stdout.split() == ["egl", "egl"]
+
+
+def test_ffmpeg_is_found():
+    assert Path(render.ffmpeg_executable()).is_file()
