@@ -9,6 +9,7 @@ a name up.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import hashlib
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -297,7 +298,7 @@ def load(path: str | Path, *, parameters: Mapping[str, float] | None = None,
     applied: dict[str, float] = {}
     for key, value in (parameters or {}).items():
         if key not in table:
-            close = [k for k in table if k.split(".")[-1] == key.split(".")[-1]][:4]
+            close = difflib.get_close_matches(key, list(table), n=4, cutoff=0.6)
             hint = f"; e.g. {', '.join(close)}" if close else ""
             raise ModelError(f"parameters.{key}: no such parameter in {path.name}{hint} "
                              f"(`quaycrane info {path}` lists them all)")

@@ -247,7 +247,7 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
     stops = sorted(frame_steps | progress_steps | event_steps)
 
     def on_stop(i: int) -> None:
-        motor.apply_events(d, d.time)
+        motor.apply_events(m, d, d.time + 0.5 * dt)  # d.time accumulates rounding: due within half a step
         if i in frame_steps:
             mujoco.mj_fwdPosition(m, d)  # kinematics of the current qpos for the renderer
             on_frame(m, d)

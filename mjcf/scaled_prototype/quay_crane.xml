@@ -79,9 +79,10 @@
         </default>
       </default>
       <default class="brake">
-        <!-- A holding brake locks its joint; 1 ms time constant, >= 2 timesteps for any step the
-             scene is stable at. -->
-        <equality solref="0.001 1"/>
+        <!-- A holding brake locks its joint: a critically damped constraint with time constant
+             2e-5 s = 2 timesteps, as stiff as MuJoCo allows (at larger steps MuJoCo raises it to
+             2 timesteps itself). Assumed: a brake that does not slip. -->
+        <equality solref="2e-5 1"/>
       </default>
     </default>
     <!-- Damping. Table 1's C_x = 0.01 N s/m would give every element a damping ratio near 1e-6,

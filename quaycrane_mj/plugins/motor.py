@@ -46,7 +46,7 @@ class AsynchronousMotors:
         m = crane.model
         unknown = sorted(set(commands) - set(MOTORS))
         if unknown:
-            raise KeyError(f"motors.{unknown[0]}: no such motor; the crane's motors are {', '.join(MOTORS)}")
+            raise ValueError(f"motors.{unknown[0]}: no such motor; the crane's motors are {', '.join(MOTORS)}")
         self.names = MOTORS
         self.ids = np.array([m.actuator(n).id for n in MOTORS], dtype=np.int64)
         self.act_adr = m.actuator_actadr[self.ids].astype(int)
@@ -83,14 +83,16 @@ class AsynchronousMotors:
         data.act[self.act_adr] = 0.0 if torque is None else np.where(self.powered, torque, 0.0)
         self.inputs.rewind()
         self._k = 0
-        self.apply_events(data, data.time)
+        self.apply_events(model, data, data.time)
 
-    def apply_events(self, data: mujoco.MjData, t: float) -> None:
-        """Engage or release the brakes whose events are due at time ``t`` (s); called between steps."""
+    def apply_events(self, model: mujoco.MjModel, data: mujoco.MjData, t: float) -> None:
+        """Engage or release the brakes whose events are due by time ``t`` (s); called between steps.
+
+        An engaged brake locks its shaft where it is (the equality's reference is moved there)."""
         while self._k < len(self.events) and self.events[self._k][0] <= t:
             _, eq, on, qadr, q0 = self.events[self._k]
             if on and not data.eq_active[eq]:
-                data.eq_data[eq, 0] = data.qpos[qadr] - q0  # lock where the shaft is now
+                model.eq_data[eq, 0] = data.qpos[qadr] - q0  # lock where the shaft is now
             data.eq_active[eq] = on
             self._k += 1
 

@@ -1,0 +1,88 @@
+"""simulate()'s contract: clear errors for bad input, a diverging run stops with a message."""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+import pytest
+
+import quaycrane_mj as qc
+from quaycrane_mj.model import ModelError
+
+from .conftest import MODEL_DIR, PAPER_MOTORS, SCENE
+
+
+def test_timestep_too_large_for_the_stiffest_mode_is_refused():
+    with pytest.raises(ValueError, match=r"timestep = 0\.0001 s is too large.*motor_hoist.*2/omega"):
+        qc.simulate(SCENE, duration=0.01, timestep=1e-4, motors=PAPER_MOTORS)
+
+
+def test_a_diverging_run_stops_with_time_and_cause():
+    with pytest.raises(qc.SimulationError, match=r"diverged at t = .* Likely cause: time step 0\.0001 s") as e:
+        qc.simulate(SCENE, duration=0.5, timestep=1e-4, motors=PAPER_MOTORS, check_stability=False)
+    assert 0 < e.value.time < 0.5
+
+
+@pytest.mark.parametrize("params, match", [
+    ({"cable.stifness": 1e6}, r"parameters\.cable\.stifness: no such parameter.*cable\.stiffness"),
+    ({"cable.stiffness": -5.0}, r"parameters\.cable\.stiffness = -5\.0: must be finite and > 0 \(N/m\)"),
+    ({"drum_left.radius": 0.0}, r"parameters\.drum_left\.radius = 0\.0: must be finite and > 0"),
+    ({"sheave.friction": "lots"}, r"parameters\.sheave\.friction = 'lots': expected a number in N m"),
+])
+def test_bad_parameter_overrides_name_key_value_and_fix(params, match):
+    with pytest.raises(ModelError, match=match):
+        qc.simulate(SCENE, duration=0.01, parameters=params)
+
+
+def test_missing_mjcf_names_the_file(tmp_path):
+    with pytest.raises(FileNotFoundError, match="MJCF file not found: .*nope.xml"):
+        qc.simulate(tmp_path / "nope.xml", duration=0.01)
+
+
+def test_unknown_motor_is_refused():
+    with pytest.raises(ValueError, match="motors.motor_gantry: no such motor; the crane's motors are motor_hoist_left"):
+        qc.simulate(SCENE, duration=0.01, motors={"motor_gantry": qc.MotorCommand()})
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(duration=0.0), r"duration = 0\.0: must be a positive"),
+    (dict(duration=0.012345), r"duration = 0\.012345 s is not a whole number of time steps"),
+    (dict(duration=0.01, record_rate=-1), r"record_rate = -1: must be a positive rate"),
+    (dict(duration=0.01, payload_mass=-1.0), r"payload\.mass = -1\.0: must be a positive mass"),
+    (dict(duration=0.01, payload_mass=0.01), r"payload\.mass = 0\.01 kg is not more than the sheaves"),
+])
+def test_bad_run_arguments(kw, match):
+    with pytest.raises((ValueError, ModelError), match=match):
+        qc.simulate(SCENE, **kw)
+
+
+def test_mujoco_density_would_count_drag_twice(tmp_path):
+    dst = tmp_path / "m"
+    shutil.copytree(MODEL_DIR, dst)
+    xml = dst / "quay_crane.xml"
+    xml.write_text(xml.read_text().replace('density="0"', 'density="1.2"'))
+    with pytest.raises(ModelError, match=r'<option density="1.2"> must be 0: air drag is the wind plugin'):
+        qc.simulate(dst / "scene.xml", duration=0.01)
+
+
+def test_payload_mass_sets_the_weight_the_cables_carry():
+    for mass in (0.765, 1.5):
+        res = qc.simulate(SCENE, duration=0.01, payload_mass=mass)
+        assert res.info["payload_mass"] == pytest.approx(mass)
+        # eight near-vertical falls share the weight
+        assert sum(res.info["initial_tension"].values()) == pytest.approx(mass * 9.81, rel=1e-3)
+
+
+def test_result_channels_are_named_si_arrays():
+    res = qc.simulate(SCENE, duration=0.02, record_rate=1000, motors=PAPER_MOTORS)
+    assert len(res.time) == 21 and res.time[-1] == pytest.approx(0.02)
+    for must in ("trolley_y", "trolley_z", "trolley_pitch", "trolley_vy", "trolley_vz", "spreader_roll",
+                 "motor_hoist_left_torque", "motor_trolley_speed", "drum_left_speed", "sheave_back_22_speed",
+                 "cable_back_8_tension", "spreader_air_force_y"):
+        assert res[must].shape == res.time.shape
+        assert must in res.units
+    assert res.units["cable_front_5_tension"] == "N" and res.units["spreader_vz"] == "m/s"
+    with pytest.raises(KeyError, match="no channel 'nope'"):
+        res["nope"]
+    assert np.all(np.isfinite(np.stack(list(res.channels.values()))))

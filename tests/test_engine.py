@@ -1,0 +1,47 @@
+"""The compiled loop and the readable Python loop are the same physics, bit for bit."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import quaycrane_mj as qc
+
+from .conftest import SCENE
+
+
+def test_compiled_and_python_engines_agree_bit_for_bit():
+    motors = {
+        "motor_hoist_left": qc.MotorCommand(speed=[(0.0, 0.0), (0.01, 157.08)]),
+        # de-energised at start: the load unwinds the right drum until its brake bites at 0.02 s
+        "motor_hoist_right": qc.MotorCommand(power=False, brake=[(0.0, 0), (0.02, 1)]),
+        "motor_trolley": qc.MotorCommand(speed=[(0.0, 50.0)]),
+    }
+    frames = {"compiled": [], "python": []}
+    out = {}
+    for engine in ("compiled", "python"):
+        out[engine] = qc.simulate(
+            SCENE, duration=0.03, record_rate=2000, motors=motors, engine=engine,
+            wind=qc.Wind(series=[(0.0, 0.0, 0.0, 0.0), (0.03, 2.0, 8.0, 0.0)]),
+            parameters={"rail.amplitude": 1e-4, "rail.wavelength": 0.3}, spreader_offset=[0.0, 0.01, 0.0],
+            frame_rate=100, on_frame=lambda m, d, e=engine: frames[e].append(d.geom_xpos.copy()))
+    a, b = out["compiled"], out["python"]
+    assert a.names == b.names
+    for n in a.names:
+        assert np.array_equal(a[n], b[n]), n
+    assert a.info["slack_time"] == b.info["slack_time"]
+    assert len(frames["compiled"]) == len(frames["python"]) == 4  # t = 0, 0.01, 0.02, 0.03
+    for fa, fb in zip(frames["compiled"], frames["python"]):
+        assert np.array_equal(fa, fb)
+    # the inputs did act: the right drum ran back, then its brake held it; the wind blew
+    w = a["pulley_13_speed"]
+    before, after = a.time < 0.02, a.time > 0.025
+    assert w[before].min() < -0.1 and np.abs(w[after]).max() < 0.01 * np.abs(w[before]).max()
+    assert abs(a["motor_hoist_left_speed"][-1]) > 100.0
+    assert a["spreader_air_force_y"][-1] > 0.0
+
+
+def test_reruns_are_deterministic():
+    kw = dict(duration=0.05, motors={"motor_hoist_left": qc.MotorCommand(speed=[(0.0, 157.08)])})
+    a, b = qc.simulate(SCENE, **kw), qc.simulate(SCENE, **kw)
+    for n in a.names:
+        assert np.array_equal(a[n], b[n]), n

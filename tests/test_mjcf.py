@@ -1,0 +1,94 @@
+"""The MJCF on its own, and the promise that geometry lives in the MJCF only."""
+
+from __future__ import annotations
+
+import re
+import shutil
+
+import mujoco
+import numpy as np
+import pytest
+
+import quaycrane_mj as qc
+from quaycrane_mj.model import BRAKES, CABLES, MOTORS, REQUIRED_BODIES
+
+from .conftest import MODEL_DIR, PAPER_MOTORS, ROOT
+
+SCENES = sorted((ROOT / "mjcf").glob("**/scene*.xml"))
+
+
+@pytest.mark.parametrize("path", SCENES, ids=lambda p: str(p.relative_to(ROOT)))
+def test_scene_steps_in_plain_mujoco_with_the_spreader_at_rest(path):
+    """What `python -m mujoco.viewer --mjcf=...` does: plain MuJoCo, no plugins. No warning, and the
+    spreader hangs on its cables (moves less than 0.1 mm in 0.5 s)."""
+    m = mujoco.MjModel.from_xml_path(str(path))
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    z0 = d.body("spreader").xpos[2]
+    for _ in range(int(0.5 / m.opt.timestep)):
+        mujoco.mj_step(m, d)
+    assert all(w.number == 0 for w in d.warning)
+    assert abs(d.body("spreader").xpos[2] - z0) < 1e-4
+
+
+def test_names_scripts_rely_on():
+    m = mujoco.MjModel.from_xml_path(str(MODEL_DIR / "scene.xml"))
+    for b in REQUIRED_BODIES:
+        m.body(b)
+    for a in MOTORS:
+        m.actuator(a)
+    for c in CABLES:
+        assert m.tendon_type[m.tendon(c).id] == mujoco.mjtTendon.mjTENDON_SPATIAL
+    for e in BRAKES.values():
+        m.equality(e)
+    for drum in ("drum_left", "drum_right"):
+        b = m.body(drum).id
+        cyl = [g for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b])
+               if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER]
+        assert len(cyl) == 1
+    for cam in ("side", "spreader"):
+        m.camera(cam)
+    assert m.opt.density == 0 and not m.opt.wind.any()
+
+
+def _edited_copy(tmp_path, pattern, repl, count):
+    dst = tmp_path / "model"
+    shutil.copytree(MODEL_DIR, dst)
+    xml = dst / "quay_crane.xml"
+    text, n = re.subn(pattern, repl, xml.read_text())
+    assert n == count, f"edit {pattern!r} matched {n} times"
+    xml.write_text(text)
+    return dst / "scene.xml"
+
+
+def _lift_speed(res, t0=1.5):
+    late = res.time >= t0
+    return float(np.polyfit(res.time[late], res["spreader_z"][late], 1)[0])
+
+
+def test_editing_the_drum_radius_in_the_mjcf_changes_the_lift_speed(tmp_path):
+    """Drum barrel 0.04 -> 0.05 m in the XML: the spreader rises at omega0/U * R11/R12 * r_drum / 2."""
+    scene = _edited_copy(tmp_path, r'(<geom name="drum_(left|right)" class="rotor" size=")0\.04', r"\g<1>0.05", 2)
+    res = qc.simulate(scene, duration=3.0, timestep=2e-5, motors=PAPER_MOTORS)
+    w_pulley = 157.08 / 20  # rad/s, U_red = 20
+    expected = w_pulley * 0.02 / 0.04 * 0.05 / 2  # belt R11/R12, drum barrel, four falls
+    assert _lift_speed(res) == pytest.approx(expected, rel=0.01)
+    # the same through a parameter override gives the same run, bit for bit
+    again = qc.simulate(MODEL_DIR / "scene.xml", duration=3.0, timestep=2e-5, motors=PAPER_MOTORS,
+                        parameters={"drum_left.radius": 0.05, "drum_right.radius": 0.05})
+    assert np.array_equal(again["spreader_z"], res["spreader_z"])
+
+
+def test_moving_a_cable_anchor_in_the_mjcf_changes_the_cable(tmp_path):
+    """Trolley dead end p12 raised by 5 cm in both planes: cables 6 and 7 start 5 cm longer, the
+    others unchanged, and the run follows."""
+    scene = _edited_copy(tmp_path, r'(<site name="p12_(front|back)" pos="-?0\.05 0) -0\.06"', r'\g<1> -0.01"', 2)
+    base = qc.simulate(MODEL_DIR / "scene.xml", duration=0.05, motors={})
+    moved = qc.simulate(scene, duration=0.05, motors={})
+    for c in CABLES:
+        dl = moved.info["initial_rest_length"][c] - base.info["initial_rest_length"][c]
+        if c.endswith(("_6", "_7")):
+            assert dl == pytest.approx(0.05, abs=2e-4), c
+        else:
+            assert abs(dl) < 1e-9, c
+    assert moved.info["model_sha256"] != base.info["model_sha256"]
