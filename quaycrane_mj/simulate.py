@@ -30,6 +30,9 @@ PLUGIN_PARAMETERS = {
     "rail.wavelength": (0.5, "m", "wavelength of the rail profile along Y"),
 }
 
+#: Fraction of the diagonal estimate 2/omega that a time step may use (see StabilityEstimate).
+STABILITY_MARGIN = 0.9
+
 #: A dof moving faster than this (m/s or rad/s) has run away: nothing in the crane comes near it.
 RUNAWAY_SPEED = 1.0e4
 
@@ -49,7 +52,9 @@ class StabilityEstimate:
     Attributes:
         omega: Its angular frequency (rad/s), from the diagonal of stiffness over inertia.
         element: What it is (e.g. ``motor_hoist_left on pulley_11``).
-        max_timestep: 2 / omega (s), the semi-implicit Euler stability limit for that mode.
+        max_timestep: 0.9 x 2 / omega (s): the semi-implicit Euler limit of that mode with a 10 %
+            margin, because coupling to its neighbours raises the true frequency above the diagonal
+            estimate (measured on the scaled prototype: 4.5e-5 s runs, 5e-5 s diverges, 2/omega = 5.1e-5 s).
     """
 
     omega: float
@@ -88,7 +93,8 @@ def stability_estimate(model: mujoco.MjModel, data: mujoco.MjData, cables: Cable
         best = max(best, (w, f"{motors.names[i]} (U^2 C = {motors.gear[i] ** 2 * motors.C[i]:.4g} N m/rad) on "
                              f"{model.joint(model.actuator_trnid[a, 0]).name}"))
     omega, element = best
-    return StabilityEstimate(omega=omega, element=element, max_timestep=2.0 / omega if omega > 0 else math.inf)
+    return StabilityEstimate(omega=omega, element=element,
+                             max_timestep=STABILITY_MARGIN * 2.0 / omega if omega > 0 else math.inf)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -224,7 +230,7 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
     stab = stability_estimate(m, d, cables, motor)
     if check_stability and dt > stab.max_timestep:
         raise ValueError(f"timestep = {dt:g} s is too large: the stiffest mode, {stab.element}, rings at "
-                         f"{stab.omega:.4g} rad/s and needs timestep < 2/omega = {stab.max_timestep:.3g} s "
+                         f"{stab.omega:.4g} rad/s and needs timestep < 0.9 x 2/omega = {stab.max_timestep:.3g} s "
                          f"(e.g. timestep: 1.0e-5)")
     free = m.body_jntadr[crane.spreader_body]
     d.qvel[m.jnt_dofadr[free]:m.jnt_dofadr[free] + 3] = vel

@@ -14,7 +14,7 @@ from .conftest import MODEL_DIR, PAPER_MOTORS, SCENE
 
 
 def test_timestep_too_large_for_the_stiffest_mode_is_refused():
-    with pytest.raises(ValueError, match=r"timestep = 0\.0001 s is too large.*motor_hoist.*2/omega"):
+    with pytest.raises(ValueError, match=r"timestep = 0\.0001 s is too large.*motor_hoist.*0\.9 x 2/omega = 4\.6.e-05 s"):
         qc.simulate(SCENE, duration=0.01, timestep=1e-4, motors=PAPER_MOTORS)
 
 
@@ -86,3 +86,13 @@ def test_result_channels_are_named_si_arrays():
     with pytest.raises(KeyError, match="no channel 'nope'"):
         res["nope"]
     assert np.all(np.isfinite(np.stack(list(res.channels.values()))))
+
+
+def test_the_largest_time_step_the_check_accepts_is_stable():
+    """The stability check is not just conservative: 97 % of its limit runs the start-up cleanly."""
+    limit = qc.simulate(SCENE, duration=1e-4, record_rate=1e4).info["stability"]["max_timestep"]
+    dt = 0.97 * limit
+    n = 20
+    res = qc.simulate(SCENE, duration=round(0.5 / (n * dt)) * n * dt, timestep=dt, record_rate=1 / (n * dt),
+                      motors=PAPER_MOTORS)
+    assert res["spreader_z"][-1] > 1.02  # it hoisted
