@@ -50,17 +50,18 @@ class Progress:
         if self._start is None:
             self._start = (now, t)
         wall = now - self.t0
-        if (wall < self.after and t < duration) or t <= self._start[1]:
+        done = t >= duration * (1 - 1e-9)  # the loop's time is a sum of steps: 9.9999999... is the end
+        if (wall < self.after and not done) or t <= self._start[1]:
             return
-        if not self._shown and t >= duration:
+        if done and not self._shown:
             return  # a short run: nothing to report
-        frac = min(1.0, t / duration) if duration > 0 else 1.0
+        frac = 1.0 if done else t / duration
         rate = (t - self._start[1]) / max(now - self._start[0], 1e-9)  # simulated s per wall s
         line = f"{self.label}: t = {t:.3f} / {duration:g} s ({100 * frac:3.0f} %), {wall:.0f} s elapsed"
-        if frac < 1:
+        if not done:
             line += f", ~{(duration - t) / rate:.0f} s left"
         if self.tty:
-            self.stream.write("\r" + line.ljust(78) + ("\n" if frac >= 1 else ""))
+            self.stream.write("\r" + line.ljust(78) + ("\n" if done else ""))
         else:
             decile = int(10 * frac + 1e-9)
             if decile == self._last_decile:

@@ -76,6 +76,9 @@ def staged_output(out: str | Path) -> Iterator[Path]:
     parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.absolute().name}.partial-", dir=parent))
     try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o777 & ~umask)  # mkdtemp's 0700 would make the results private
         yield tmp
         _swap_into_place(tmp, out.absolute())
     except BaseException:
