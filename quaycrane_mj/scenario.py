@@ -63,11 +63,15 @@ class _Loader(yaml.SafeLoader):
     pass
 
 
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
-)
+_EXP_FLOAT = re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$")
+_Loader.add_implicit_resolver("tag:yaml.org,2002:float", _EXP_FLOAT, list("-+0123456789"))
+
+
+class _Dumper(yaml.SafeDumper):
+    """Writes what :class:`_Loader` reads back: a string like ``1e5`` (or such a hash) gets quotes."""
+
+
+_Dumper.add_implicit_resolver("tag:yaml.org,2002:float", _EXP_FLOAT, list("-+0123456789"))
 
 
 def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bool = False):
@@ -154,7 +158,7 @@ def _flow(value: Any) -> str:
     if isinstance(value, tuple):
         value = list(value)
     try:
-        text = yaml.safe_dump(value, default_flow_style=True, width=math.inf, sort_keys=False).strip()
+        text = yaml.dump(value, Dumper=_Dumper, default_flow_style=True, width=math.inf, sort_keys=False).strip()
     except yaml.YAMLError:
         return repr(value)
     if text.endswith("\n..."):
@@ -765,6 +769,10 @@ def check(scenario: Scenario, model_path: str | Path) -> Checked:
                                     f"({par.unit}); the MJCF's value is {par.get(m):.6g}",
                                     _snippet(["parameters", key], float(f"{par.get(m):.6g}"))))
 
+    for key, value in sc.parameters.items():  # so that the checks below see e.g. an overridden gear
+        if key in table and not any(p.path == f"parameters.{key}" for p in problems):
+            table[key].set(m, float(value))
+
     cameras = [m.camera(i).name for i in range(m.ncam)]
     if sc.video.camera not in cameras:
         problems.append(Problem("video.camera", sc.video.camera,
@@ -901,7 +909,7 @@ def resolved(checked: Checked, *, out_dir: str | Path, provenance: Mapping[str, 
 def dump_yaml(data: Any) -> str:
     """YAML text for a resolved scenario: keys in schema order, short lists in flow style."""
 
-    class _Dumper(yaml.SafeDumper):
+    class _ResolvedDumper(_Dumper):
         pass
 
     def _list(dumper, value):
@@ -917,6 +925,6 @@ def dump_yaml(data: Any) -> str:
             text = {"inf": ".inf", "-inf": "-.inf", "nan": ".nan"}[text]
         return dumper.represent_scalar("tag:yaml.org,2002:float", text)
 
-    _Dumper.add_representer(list, _list)
-    _Dumper.add_representer(float, _float)
-    return yaml.dump(data, Dumper=_Dumper, sort_keys=False, width=120, allow_unicode=True)
+    _ResolvedDumper.add_representer(list, _list)
+    _ResolvedDumper.add_representer(float, _float)
+    return yaml.dump(data, Dumper=_ResolvedDumper, sort_keys=False, width=120, allow_unicode=True)

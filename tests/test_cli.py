@@ -167,3 +167,16 @@ def test_console_script(tmp_path):
     r = subprocess.run([exe, "validate", str(PAPER), "--set", "duration=0"], capture_output=True, text=True,
                        timeout=120)
     assert r.returncode == 2 and "duration = 0: must be > 0" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_resolved_scenario_warns_when_the_mjcf_changed(capsys, tmp_path):
+    import re
+
+    first = tmp_path / "first"
+    code, _, err = _main(capsys, "run", PAPER, "--out", first, "--quiet", *SHORT)
+    assert code == 0, err
+    resolved = first / "scenario.resolved.yaml"
+    resolved.write_text(re.sub(r"model_sha256: [0-9a-f]{64}", "model_sha256: '" + "0" * 64 + "'", resolved.read_text()))
+    code, _, err = _main(capsys, "run", resolved, "--out", tmp_path / "second")
+    assert code == 0, err
+    assert "has changed since this scenario was resolved" in err

@@ -203,6 +203,12 @@ def test_yaml_reads_exponent_floats_and_rejects_duplicates():
         S.parse_yaml("a: 1\nb: [1, 2\n", "x.yaml")
 
 
+def test_yaml_round_trip_quotes_strings_that_look_like_numbers():
+    doc = {"a": "1e5", "b": "123e4567", "c": "0" * 64, "d": 1e-5, "e": [1.5e-7, 2.0]}
+    assert S.parse_yaml(S.dump_yaml(doc)) == doc
+    assert S.parse_yaml("x: " + S._flow("1e5")) == {"x": "1e5"}
+
+
 def test_model_is_relative_to_the_scenario_file(tmp_path):
     (tmp_path / "sub").mkdir()
     f = tmp_path / "sub" / "s.yaml"
@@ -316,4 +322,11 @@ def test_trolley_command_that_leaves_the_rail_is_rejected(valid_doc):
                  "-0.9 .. 0.9", "Example: motors: {motor_trolley: {speed: [[0.0, 0.0], [0.5, 157.08]"):
         assert part in msg, msg
     valid_doc["motors"]["motor_trolley"]["brake"] = [[0.0, 0], [5.0, 1]]  # held after 0.79 m: on the rail
+    S.check(S.validate(valid_doc), SCENE)
+
+
+def test_trolley_check_follows_parameter_overrides(valid_doc):
+    valid_doc["duration"] = 10.0
+    valid_doc["motors"]["motor_trolley"] = {"speed": [[0.0, 157.08]]}  # 1.57 m at U = 20 ...
+    valid_doc["parameters"] = {"motor_trolley.gear": 40.0}  # ... 0.785 m at U = 40: on the rail
     S.check(S.validate(valid_doc), SCENE)
