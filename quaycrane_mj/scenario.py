@@ -405,7 +405,8 @@ def _inner_model(annotation: Any) -> Any:
 
 
 def _resolve(loc: Sequence[Any]):
-    """Walk ``loc`` through the schema: (valid key path, field example or MISSING, model class at the end)."""
+    """Walk ``loc`` through the schema: (the valid part of the key path, (path, example) of its deepest
+    field that has one or None, the model class reached)."""
     cls: Any = Scenario
     path: list[str] = []
     example: tuple[list[str], Any] | None = None
