@@ -9,11 +9,20 @@ Quick start::
     res["spreader_z"]
 """
 
+import os as _os
+import sys as _sys
+
+# Offscreen rendering: MuJoCo picks its GL backend when `mujoco` is first imported, so the choice is
+# made here, before any import of mujoco. EGL works headless, on Mesa's software EGL and on a GPU's
+# EGL alike; a user's own MUJOCO_GL wins.
+if _sys.platform.startswith("linux"):
+    _os.environ.setdefault("MUJOCO_GL", "egl")
+
 __version__ = "0.1.0"
 
 from .commands import MotorCommand, Wind  # noqa: E402
 from .model import CraneModel, ModelError, load, parameter_table  # noqa: E402
-from .simulate import SimResult, SimulationError, simulate  # noqa: E402
+from .simulate import SimResult, SimulationError, TimestepError, simulate  # noqa: E402
 
-__all__ = ["CraneModel", "ModelError", "MotorCommand", "SimResult", "SimulationError", "Wind", "load",
+__all__ = ["CraneModel", "ModelError", "MotorCommand", "SimResult", "SimulationError", "TimestepError", "Wind", "load",
            "parameter_table", "simulate", "__version__"]

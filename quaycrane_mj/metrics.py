@@ -59,6 +59,9 @@ class Metric:
 def hoist_metrics(res) -> dict[str, Metric]:
     """The paper's start-up metrics (Figures 4-8 and text) for a hoist run.
 
+    Metrics that need more record than the run has (settling times, sheave sign and speed: 2 s; lift
+    speed: beyond 2 s) are NaN.
+
     Keys, with their paper statement:
 
     * ``motor_settling_time``: hoist motor shaft speed (paper: motors' transient 0.2 s)
@@ -77,9 +80,11 @@ def hoist_metrics(res) -> dict[str, Metric]:
     """
     t = res["time"]
     out: dict[str, Metric] = {}
+    long_enough = t[-1] - t[0] >= 2 * FINAL_WINDOW
+    nan = float("nan")
 
     def settle(*names):
-        return max(settling_time(t, res[n]) for n in names)
+        return max(settling_time(t, res[n]) for n in names) if long_enough else nan
 
     out["motor_settling_time"] = Metric(settle("motor_hoist_left_speed", "motor_hoist_right_speed"), "s",
                                         "hoist motor shaft speed settling time")
@@ -93,18 +98,20 @@ def hoist_metrics(res) -> dict[str, Metric]:
     # as the same sign of the joint speeds. Convert to rotation about world +X.
     w21 = -res["sheave_front_21_speed"][late].mean()
     w22 = res["sheave_front_22_speed"][late].mean()
-    out["sheave_sign_pattern"] = Metric(float(-np.sign(w21 * w22)), "-",
+    out["sheave_sign_pattern"] = Metric(float(-np.sign(w21 * w22)) if long_enough else nan, "-",
                                         "+1: left and right sheaves turn in opposite directions about +X")
-    out["sheave_final_speed"] = Metric(float(abs(w21)), "rad/s", "left sheave speed, last second mean")
+    out["sheave_final_speed"] = Metric(float(abs(w21)) if long_enough else nan, "rad/s",
+                                       "left sheave speed, last second mean")
     steady = t >= 2.0
-    out["lift_speed"] = Metric(float(np.polyfit(t[steady], res["spreader_z"][steady], 1)[0]), "m/s",
+    lift = float(np.polyfit(t[steady], res["spreader_z"][steady], 1)[0]) if steady.sum() >= 2 else nan
+    out["lift_speed"] = Metric(lift, "m/s",
                                "spreader lift speed, least-squares slope of height over t >= 2 s")
     out["height_gain"] = Metric(float(res["spreader_z"][-1] - res["spreader_z"][0]), "m",
                                 "spreader height gain over the run")
     after = t >= 0.1
     for ax in ("x", "y"):
         rel = res[f"spreader_{ax}"][after] - (res[f"trolley_{ax}"][after] if ax == "y" else 0.0)
-        out[f"sway_amplitude_{ax}"] = Metric(float(0.5 * (rel.max() - rel.min())), "m",
+        out[f"sway_amplitude_{ax}"] = Metric(float(0.5 * np.ptp(rel)) if rel.size else nan, "m",
                                              f"half peak-to-peak of spreader {ax.upper()} relative to the trolley")
     out["trolley_settling_time"] = Metric(settle("trolley_vz", "trolley_vy"), "s",
                                           "trolley velocity settling time (slower of vertical, horizontal)")

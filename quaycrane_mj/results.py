@@ -158,19 +158,17 @@ def metrics_document(res, *, scenario: str = "") -> dict[str, Any]:
     from .metrics import hoist_metrics
 
     notes: list[str] = []
-    try:
-        with np.errstate(all="ignore"):
-            found = hoist_metrics(res)
-        values = {k: _json_number(m.value) for k, m in found.items()}
-    except ValueError as e:
-        notes.append(f"the paper's metrics are not available for this run: {e}")
-        found = _metric_catalogue(res)
-        values = {k: None for k in found}
+    t = res["time"]
+    if t[-1] - t[0] < 2.0:
+        notes.append(f"the record is {t[-1] - t[0]:.3g} s long: the settling times need at least 2 s (their final "
+                     f"value is the mean of the last second), so they are null")
+    with np.errstate(all="ignore"):
+        found = hoist_metrics(res)
+    values = {k: _json_number(m.value) for k, m in found.items()}
     metrics = {k: {"value": values[k], "unit": m.unit, "doc": m.doc} for k, m in found.items()}
-    if not notes:
-        nonfinite = [k for k, v in values.items() if v is None]
-        if nonfinite:
-            notes.append(f"not finite for this run, written as null: {', '.join(nonfinite)}")
+    nonfinite = [k for k, v in values.items() if v is None]
+    if nonfinite:
+        notes.append(f"not finite for this run, written as null: {', '.join(nonfinite)}")
     info = res.info
     cables = {}
     for c in info.get("max_tension", {}):
@@ -182,7 +180,6 @@ def metrics_document(res, *, scenario: str = "") -> dict[str, Any]:
             "slack_time": {"value": _json_number(info["slack_time"][c]), "unit": "s",
                            "doc": "total time the cable was slack (stretch <= 0)"},
         }
-    t = res["time"]
     return {
         "scenario": scenario,
         "duration": {"value": float(info.get("duration", t[-1] - t[0])), "unit": "s", "doc": "simulated time"},
@@ -191,18 +188,6 @@ def metrics_document(res, *, scenario: str = "") -> dict[str, Any]:
         "notes": notes,
         "channel_units": dict(res.units),
     }
-
-
-def _metric_catalogue(res):
-    """The metrics' names, units and docs, from :func:`hoist_metrics` on a 3 s record of zeros."""
-    from .metrics import hoist_metrics
-    from .simulate import SimResult
-
-    t = np.linspace(0.0, 3.0, 301)
-    fake = SimResult(channels={n: (t if n == "time" else np.zeros_like(t)) for n in res.channels},
-                     units=res.units, info={"slack_time": {}})
-    with np.errstate(all="ignore"):
-        return hoist_metrics(fake)
 
 
 def write_metrics(folder: str | Path, res, *, scenario: str = "") -> Path:

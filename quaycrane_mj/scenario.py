@@ -650,16 +650,6 @@ class Checked:
     stiffest_mode: str
 
 
-def _nice_step(limit: float) -> float:
-    """A round time step (1, 2 or 5 x 10^n s) at most half of ``limit``."""
-    target = 0.5 * limit
-    exp = math.floor(math.log10(target))
-    for mant in (5.0, 2.0, 1.0):
-        if mant * 10.0 ** exp <= target:
-            return float(f"{mant * 10.0 ** exp:.3g}")
-    return float(f"{10.0 ** exp:.3g}")
-
-
 def _whole_steps(x: float, dt: float) -> bool:
     n = x / dt
     return abs(n - round(n)) <= 1e-6 * max(1.0, n)
@@ -726,7 +716,7 @@ def check(scenario: Scenario, model_path: str | Path) -> Checked:
     import mujoco
 
     from .model import load, parameter_table
-    from .simulate import PLUGIN_PARAMETERS, SimulationError, simulate
+    from .simulate import PLUGIN_PARAMETERS, SimulationError, TimestepError, simulate, suggested_timestep
 
     sc = scenario
     model_path = Path(model_path)
@@ -826,13 +816,11 @@ def check(scenario: Scenario, model_path: str | Path) -> Checked:
         path = hit.group(1) if hit else "initial"
         value = sc.initial.model_dump() if path == "initial" else MISSING
         raise ScenarioError([Problem(path, value, text, _example([path.split(".")[0]]))]) from None
+    except TimestepError as e:
+        msg = re.sub(r"\s*\(e\.g\. [^)]*\)", "", str(e).split(" s is ", 1)[-1])
+        raise ScenarioError([Problem("timestep", dt, msg, f"timestep: {_flow(suggested_timestep(e.max_timestep))}")]) from None
     except ValueError as e:
         text = str(e)
-        if text.startswith("timestep"):
-            msg = re.sub(r"\s*\(e\.g\. [^)]*\)", "", text.split(" s is ", 1)[-1])
-            hit = re.search(r"2/omega = ([0-9.eE+-]+) s", text)
-            good = _nice_step(float(hit.group(1))) if hit else 1.0e-5
-            raise ScenarioError([Problem("timestep", dt, msg, f"timestep: {_flow(good)}")]) from None
         raise ScenarioError([Problem("", MISSING, text, "")]) from None
     except SimulationError:
         res = None  # one step cannot tell; the real run will say

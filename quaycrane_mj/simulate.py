@@ -37,6 +37,31 @@ STABILITY_MARGIN = 0.9
 RUNAWAY_SPEED = 1.0e4
 
 
+class TimestepError(ValueError):
+    """The time step is above the stiffest mode's stability limit.
+
+    Attributes:
+        timestep: The step asked for (s).
+        max_timestep: The largest step the check accepts (s).
+        element: The stiffest mode's element.
+    """
+
+    def __init__(self, message: str, *, timestep: float, max_timestep: float, element: str):
+        super().__init__(message)
+        self.timestep, self.max_timestep, self.element = timestep, max_timestep, element
+
+
+def suggested_timestep(max_timestep: float) -> float:
+    """A round step (1, 2 or 5 x 10^n s) at most half of ``max_timestep``: stable with room to spare,
+    and accurate (at half the limit the paper's lift metrics agree with 1e-5 s to five digits)."""
+    target = 0.5 * max_timestep
+    e = math.floor(math.log10(target))
+    for m in (5.0, 2.0, 1.0):
+        if m * 10.0**e <= target:
+            return float(f"{m * 10.0**e:.3g}")
+    return float(f"{10.0 ** e:.3g}")
+
+
 class SimulationError(RuntimeError):
     """The simulation diverged or MuJoCo warned; the message names the time and the likely cause."""
 
@@ -226,12 +251,15 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
         p.take_over(m)
 
     d = mujoco.MjData(m)
+    if rail is not None:
+        rail.reset(m, d)  # the rail's heights under the parked wheels enter the initial equilibrium
     init: InitialState = equilibrium(crane_run, m, d, cables, motor, height=height, offset=offset)
     stab = stability_estimate(m, d, cables, motor)
     if check_stability and dt > stab.max_timestep:
-        raise ValueError(f"timestep = {dt:g} s is too large: the stiffest mode, {stab.element}, rings at "
-                         f"{stab.omega:.4g} rad/s and needs timestep < 0.9 x 2/omega = {stab.max_timestep:.3g} s "
-                         f"(e.g. timestep: 1.0e-5)")
+        raise TimestepError(f"timestep = {dt:g} s is too large: the stiffest mode, {stab.element}, rings at "
+                            f"{stab.omega:.4g} rad/s and needs timestep < 0.9 x 2/omega = {stab.max_timestep:.3g} s "
+                            f"(e.g. timestep: {suggested_timestep(stab.max_timestep):g})",
+                            timestep=dt, max_timestep=stab.max_timestep, element=stab.element)
     free = m.body_jntadr[crane.spreader_body]
     d.qvel[m.jnt_dofadr[free]:m.jnt_dofadr[free] + 3] = vel
     d.time = 0.0

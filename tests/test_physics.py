@@ -187,3 +187,17 @@ def test_energy_is_conserved_without_damping_friction_and_motors():
     exchanged = res["energy_kinetic"].max()
     assert exchanged > 100.0  # it really fell (hundreds of joules)
     assert np.abs(E - E[0]).max() < 1e-3 * exchanged
+
+
+def test_rail_excitation_pitches_the_parked_trolley():
+    """A rail whose height under the wheels is Z(y) = A sin(2 pi y / lambda) puts the parked trolley
+    (wheels at y = +/-0.2 m) at pitch (Z_front - Z_rear) / (a3 + a4), at rest (1 %)."""
+    A, lam = 1e-4, 1.6
+    res = qc.simulate(SCENE, duration=0.2, timestep=2e-5, motors=PARKED,
+                      parameters={"rail.amplitude": A, "rail.wavelength": lam})
+    flat = qc.simulate(SCENE, duration=0.2, timestep=2e-5, motors=PARKED)
+    z_front, z_rear = A * math.sin(2 * math.pi * 0.2 / lam), A * math.sin(-2 * math.pi * 0.2 / lam)
+    expected = (z_front - z_rear) / 0.4
+    pitch = res["trolley_pitch"] - flat["trolley_pitch"]
+    assert pitch.mean() == pytest.approx(expected, rel=0.01)
+    assert np.ptp(pitch) < 0.01 * abs(expected)  # it starts in that equilibrium, no transient

@@ -101,7 +101,7 @@ def test_metrics_json(short_run):
         assert m[key]["unit"] == unit and m[key]["doc"], key
     # 0.1 s is too short for the paper's settling times: present, null, and explained.
     assert m["motor_settling_time"]["value"] is None
-    assert any("not available" in n for n in doc["notes"])
+    assert any("need at least 2 s" in n for n in doc["notes"])
     assert set(doc["cables"]) == set(CABLES)
     for c, v in doc["cables"].items():
         assert v["peak_tension"]["unit"] == "N" and v["min_tension"]["unit"] == "N" and v["slack_time"]["unit"] == "s"
