@@ -42,9 +42,9 @@ class RenderError(RuntimeError):
 def ensure_gl_backend() -> str:
     """Make MuJoCo's renderer use the GL backend that ``MUJOCO_GL`` names; return that name.
 
-    MuJoCo reads ``MUJOCO_GL`` once, when ``mujoco`` is imported. If it was imported while the variable
-    was unset (``import quaycrane_mj`` imports it), its choice was GLFW, which needs a display; this
-    re-runs MuJoCo's own backend selection now that the variable is set.
+    MuJoCo reads ``MUJOCO_GL`` once, when ``mujoco`` is imported. ``quaycrane_mj/__init__.py`` sets it
+    first, but a script that imported ``mujoco`` before ``quaycrane_mj`` got MuJoCo's choice made with the
+    variable unset (GLFW, which needs a display); this re-runs MuJoCo's own backend selection then.
     """
     want = os.environ.get("MUJOCO_GL", "").lower().strip()
     try:
