@@ -161,7 +161,8 @@
       <joint name="trolley_vertical" type="slide" axis="0 0 1"/>
       <joint name="trolley_pitch" type="hinge" axis="1 0 0"/>
       <inertial pos="0 0 0" mass="1.672" diaginertia="1e-3 2e-3 2e-3"/>
-      <geom name="trolley_frame" class="frame" type="box" pos="0 0 0.02" size="0.15 0.15 0.05"/>
+      <!-- Frame drawn translucent so that drums, pulleys and belts show through (visual only). -->
+      <geom name="trolley_frame" class="frame" type="box" pos="0 0 0.02" size="0.15 0.15 0.05" rgba="0.85 0.55 0.1 0.35"/>
       <!-- Wheels 10 (front, y = +a_3) and 20 (rear, y = -a_4), a_3 = a_4 = 0.2 m (Table 1); visual. -->
       <geom name="wheel_front_vis" class="frame" type="cylinder" pos="0 0.2 -0.045" size="0.015 0.13"
             euler="0 1.5707963 0" rgba="0.2 0.2 0.2 1"/>
