@@ -11,7 +11,8 @@ import dataclasses
 from collections.abc import Sequence
 
 import numpy as np
-from numba import njit
+
+from ._jit import kernel
 
 
 def _as_series(points, width: int, what: str) -> np.ndarray:
@@ -84,7 +85,7 @@ class Wind:
         return _as_series(self.series, 3, "wind.velocity")
 
 
-@njit(cache=True)
+@kernel
 def evaluate_table(t, knots, table, slope, cursor, out):
     """Write every input's value at time ``t`` into ``out``; ``cursor[0]`` is the current segment.
 

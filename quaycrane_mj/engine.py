@@ -13,6 +13,10 @@ The plugins' physics lives in their kernels (``quaycrane_mj/plugins/*.py``); the
 them through each plugin's ``before_step``, the compiled loop (:func:`_run_chunk`) calls them
 directly with MuJoCo's C ``mj_step1``/``mj_step2``, so one step costs no interpreter time. Both
 produce the same numbers (``tests/test_engine.py`` checks it bit for bit).
+
+Speed: the kernels and the fused loop are compiled without numba's reference counting
+(:mod:`quaycrane_mj._jit`), so handing them ~60 arrays per step costs nothing, and everything is
+cached on disk, so a new process starts stepping without compiling.
 """
 
 from __future__ import annotations
@@ -21,8 +25,8 @@ import math
 
 import mujoco
 import numpy as np
-from numba import njit
 
+from ._jit import kernel
 from ._mjc import mj_step1, mj_step2
 from .plugins.aero import drag_kernel
 from .plugins.cable import cable_kernel
@@ -31,7 +35,7 @@ from .plugins.rail import rail_kernel
 from .recording import snapshot_kernel
 
 
-@njit(cache=True)
+@kernel
 def _diverged(qpos, qvel, act, limit):
     for x in qpos:
         if not math.isfinite(x):
@@ -45,8 +49,7 @@ def _diverged(qpos, qvel, act, limit):
     return False
 
 
-# Not cached: it calls MuJoCo through ctypes pointers, which numba cannot cache (compiles in ~1 s).
-@njit
+@kernel
 def _run_chunk(mp, dp, i0, i1, nsteps, every, dt, t0, limit,
                qpos, qvel, act, actvel, ctrl, ten_length, ten_velocity, ten_J, qfrc, xfrc, lengthspring,
                m_knots, m_table, m_slope, m_cursor, m_w0, m_kv, m_ids,

@@ -21,14 +21,14 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-from numba import njit
 
+from ._jit import kernel
 from .model import MOTORS, CraneModel, rotor_bodies
 from .plugins.aero import AirDrag
 from .plugins.cable import Cables
 
 
-@njit(cache=True)
+@kernel
 def snapshot_kernel(row, t, qpos, qvel, act, actuator_velocity, tension, force, wind, mj_energy, cable_energy):
     """Copy the raw state into one preallocated row: [t, qpos, qvel, act, actuator_velocity, tension,
     force (flattened), wind, MuJoCo's energy (potential, kinetic), cable energy]. Named channels are

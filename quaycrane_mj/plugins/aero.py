@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-from numba import njit
 
+from .._jit import kernel
 from .._mjc import MJOBJ_BODY, mj_objectVelocity
 from ..commands import InputTable, Wind, evaluate_table
 from ..model import AERO_BODIES, CraneModel, ModelError
@@ -27,8 +27,7 @@ from ..model import AERO_BODIES, CraneModel, ModelError
 DEFAULT_AIR_DENSITY = 1.204  # kg/m^3, ISA at 20 C; used only if the MJCF has no air_density numeric
 
 
-# Not cached: it calls MuJoCo through ctypes pointers, which numba cannot cache (compiles in ~1 s).
-@njit
+@kernel
 def drag_kernel(mp, dp, t, knots, table, slope, cursor, wind, body_ids, coef, v6, force, xfrc):
     """Eq. 38-39 for each body: f = -coef |v - w| (v - w) at its mass centre, added to ``xfrc``.
 

@@ -30,8 +30,8 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-from numba import njit
 
+from .._jit import kernel
 from ..model import CABLES, CraneModel, ModelError, custom_text, rotor_radius_geom
 
 
@@ -68,7 +68,7 @@ def routing_matrix(m: mujoco.MjModel, cables=CABLES) -> tuple[np.ndarray, list[s
     return G, rotors
 
 
-@njit(cache=True)
+@kernel
 def cable_kernel(qpos, qvel, ten_length, ten_velocity, ten_J, qfrc, ids, G, rot_qadr, rot_dof, L0_offset, EA, c,
                  jsrc, jrow, jcol, dt, tension, stretch, rest_length, slack_time, min_tension, max_tension, energy):
     """Tensions, payout and generalised forces of all cables for one step (see the module docstring).

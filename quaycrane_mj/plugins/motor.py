@@ -18,13 +18,13 @@ from collections.abc import Mapping
 
 import mujoco
 import numpy as np
-from numba import njit
 
+from .._jit import kernel
 from ..commands import InputTable, MotorCommand, evaluate_table
 from ..model import BRAKES, MOTORS, CraneModel
 
 
-@njit(cache=True)
+@kernel
 def motor_kernel(t, knots, table, slope, cursor, omega0, kv, ids, actuator_velocity, ctrl):
     """Eq. 1's input: ctrl = (C/d) (omega0(t) - omega) for each motor (``ids`` index the actuators)."""
     evaluate_table(t, knots, table, slope, cursor, omega0)

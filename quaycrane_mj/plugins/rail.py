@@ -12,14 +12,14 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-from numba import njit
 
+from .._jit import kernel
 from ..model import CraneModel
 
 WHEELS = ("wheel_front", "wheel_rear")
 
 
-@njit(cache=True)
+@kernel
 def rail_kernel(qpos, qvel, travel_q, travel_v, amplitude, wavenumber, wheel_y, coef, damping, ids, dofs,
                 lengthspring, z, zdot, qfrc, apply):
     """Move each wheel spring's rest length to the rail height Z under it; add c dZ/dt to ``qfrc``."""
