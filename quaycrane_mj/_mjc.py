@@ -7,6 +7,9 @@ The functions are declared to numba as external C symbols (``numba.types.Externa
 ctypes function pointers: compiled code then refers to them by name, resolved when it is loaded,
 so the kernels that call MuJoCo can be cached on disk like the others (a ctypes pointer is a
 process-specific address, which numba refuses to cache). Pointers travel as ``intp`` (an address).
+
+Also here: :class:`fast_options`, the MuJoCo settings under which the step loops run, none of which
+changes a computed number.
 """
 
 from __future__ import annotations
@@ -43,3 +46,76 @@ mj_step2 = _t.ExternalFunction("mj_step2", _t.void(_p, _p))
 #: mj_objectVelocity(m, d, objtype, objid, res[6], flg_local): [angular, linear] velocity.
 mj_objectVelocity = _t.ExternalFunction("mj_objectVelocity", _t.void(_p, _p, _i, _i, _p, _i))
 MJOBJ_BODY = int(mujoco.mjtObj.mjOBJ_BODY)
+
+#: MuJoCo's profiler hook (``mjcb_time``), which the bindings set: with it, every step reads the
+#: clock about thirty times to fill ``data.timer``.
+_mjcb_time = ctypes.c_void_p.in_dll(_lib, "mjcb_time")
+
+
+def contacts_possible(m: mujoco.MjModel) -> bool:
+    """Whether any contact could ever be generated (conservatively): an explicit ``<pair>``, or a contype
+    bit of any geom (or flex) that is a conaffinity bit of any geom (or flex)."""
+    if m.npair:
+        return True
+    types = [int(x) for x in m.geom_contype] + ([int(x) for x in m.flex_contype] if m.nflex else [])
+    affin = [int(x) for x in m.geom_conaffinity] + ([int(x) for x in m.flex_conaffinity] if m.nflex else [])
+    any_type = 0
+    any_affin = 0
+    for c, a in zip(types, affin):
+        any_type |= c
+        any_affin |= a
+    return bool(any_type & any_affin)
+
+
+class fast_options:
+    """Run MuJoCo without per-step work whose results nothing reads; the trajectory is unchanged.
+
+    Use as ``with fast_options(m, d) as fast:`` around a step loop, and call the loop's stop callback
+    as ``fast.stop(on_stop, i)``. Inside, per step:
+
+    * ``mjcb_time`` is off: no profiler clock reads (``data.timer`` does not count meanwhile; the
+      hook is process-wide, so neither does that of another thread stepping MuJoCo at the time);
+    * collision detection is off (``mjDSBL_CONTACT``) where :func:`contacts_possible` is False
+      (the crane's geoms are visual, contype = conaffinity = 0: there is nothing to find);
+    * with ``sensors=False``, MuJoCo's sensors are off (``mjDSBL_SENSOR``): nothing that the loop
+      records reads ``data.sensordata``. At each stop the options are restored and ``mj_forward``
+      evaluates the sensors for the current state, so a stop callback (a video frame) reads
+      current sensor values; ``mj_forward`` leaves the warm start, hence the next step, unchanged.
+      (After the loop, ``data.sensordata`` is that of the last stop.)
+
+    Sensors feed no force, collision finds nothing, the clock feeds nothing: every state, force and
+    recorded number is the same bit for bit (``tests/test_engine.py``, and ``scripts/bench.py``'s
+    reference comparison). Everything is restored on exit, also when the loop raises.
+    """
+
+    def __init__(self, m: mujoco.MjModel, d: mujoco.MjData, *, sensors: bool = False):
+        self.m, self.d = m, d
+        self.saved_flags = int(m.opt.disableflags)
+        flags = self.saved_flags
+        if not contacts_possible(m):
+            flags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        self.skip_sensors = not sensors and m.nsensor > 0
+        if self.skip_sensors:
+            flags |= int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+        self.fast_flags = flags
+        self.saved_time = None
+
+    def __enter__(self) -> "fast_options":
+        self.saved_time = _mjcb_time.value
+        _mjcb_time.value = None
+        self.m.opt.disableflags = self.fast_flags
+        return self
+
+    def __exit__(self, *exc) -> None:
+        _mjcb_time.value = self.saved_time
+        self.m.opt.disableflags = self.saved_flags
+
+    def stop(self, on_stop, i: int) -> None:
+        """Call ``on_stop(i)`` with the model's own flags back on and the sensors current."""
+        self.m.opt.disableflags = self.saved_flags
+        try:
+            if self.skip_sensors:
+                mujoco.mj_forward(self.m, self.d)
+            on_stop(i)
+        finally:
+            self.m.opt.disableflags = self.fast_flags

@@ -14,9 +14,13 @@ them through each plugin's ``before_step``, the compiled loop (:func:`_run_chunk
 directly with MuJoCo's C ``mj_step1``/``mj_step2``, so one step costs no interpreter time. Both
 produce the same numbers (``tests/test_engine.py`` checks it bit for bit).
 
-Speed: the kernels and the fused loop are compiled without numba's reference counting
-(:mod:`quaycrane_mj._jit`), so handing them ~60 arrays per step costs nothing, and everything is
-cached on disk, so a new process starts stepping without compiling.
+Speed (``scripts/bench.py`` measures it; ``docs/performance.md`` has the numbers): the kernels and
+the fused loop are compiled without numba's reference counting (:mod:`quaycrane_mj._jit`), so
+handing them ~60 arrays per step costs nothing; everything is cached on disk, so a new process
+starts stepping without compiling; and both loops run under :class:`quaycrane_mj._mjc.fast_options`,
+which skips MuJoCo work whose results nothing uses (the profiler's clock reads, collision detection
+in a model whose geoms cannot collide, and the sensors, which are evaluated at the stops instead)
+without changing any number.
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ import mujoco
 import numpy as np
 
 from ._jit import kernel
-from ._mjc import mj_step1, mj_step2
+from ._mjc import fast_options, mj_step1, mj_step2
 from .plugins.aero import drag_kernel
 from .plugins.cable import cable_kernel
 from .plugins.motor import motor_kernel
@@ -85,13 +89,17 @@ def _run_chunk(mp, dp, i0, i1, nsteps, every, dt, t0, limit,
     return -1
 
 
-def run_compiled(m, d, *, nsteps, every, motor, cables, drag, rail, recorder, stops, on_stop, limit):
+def run_compiled(m, d, *, nsteps, every, motor, cables, drag, rail, recorder, stops, on_stop, limit,
+                 sensors=False):
     """Run the fused loop from step 0 to ``nsteps``, pausing before each step in ``stops``.
 
     Args:
         stops: Sorted step indices at which to return to Python first (brake events, video frames,
             progress marks); ``on_stop(i)`` is called there with ``data`` at the start of step ``i``.
         limit: Speed (m/s or rad/s) beyond which a dof has run away.
+        sensors: Evaluate MuJoCo's sensors at every step. Nothing recorded reads them, so by default
+            they are evaluated only at the stops (see :class:`~quaycrane_mj._mjc.fast_options`);
+            set True once a kernel or the recorder reads ``data.sensordata`` inside the loop.
 
     Returns:
         The step index at which the run diverged, or -1.
@@ -105,50 +113,52 @@ def run_compiled(m, d, *, nsteps, every, motor, cables, drag, rail, recorder, st
     rec_row = np.array([recorder.rows], dtype=np.int64)
     mt, wt = motor.inputs, drag.inputs
     bounds = [s for s in stops if 0 < s <= nsteps] + [nsteps + 1]
-    i0 = 0
-    for i1 in bounds:
-        if i1 <= i0:
-            continue
-        bad = _run_chunk(
-            m._address, d._address, i0, i1, nsteps, every, float(m.opt.timestep), float(d.time), limit,
-            d.qpos, d.qvel, d.act, d.actuator_velocity, d.ctrl, d.ten_length, d.ten_velocity, d.ten_J,
-            d.qfrc_applied, d.xfrc_applied, m.tendon_lengthspring,
-            mt.knots, mt.table, mt.slope, mt.cursor, mt.values, motor.kv, motor.ids,
-            cables.ids, cables.G, cables.rot_qadr, cables.rot_dof, cables.L0_offset, cables.EA, cables.c,
-            cables.jsrc, cables.jrow, cables.jcol, cables.dt, cables.tension, cables.stretch, cables.rest_length,
-            cables.slack_time, cables.min_tension, cables.max_tension, cables.energy, d.energy,
-            wt.knots, wt.table, wt.slope, wt.cursor, wt.values, drag.ids, drag.coef, drag.v6, drag.force,
-            *rail_args, recorder.buffer, rec_row)
-        recorder.rows = int(rec_row[0])
-        if bad >= 0:
-            return bad
-        if i1 <= nsteps:
-            on_stop(i1)
-        i0 = i1
-    return -1
+    with fast_options(m, d, sensors=sensors) as fast:
+        i0 = 0
+        for i1 in bounds:
+            if i1 <= i0:
+                continue
+            bad = _run_chunk(
+                m._address, d._address, i0, i1, nsteps, every, float(m.opt.timestep), float(d.time), limit,
+                d.qpos, d.qvel, d.act, d.actuator_velocity, d.ctrl, d.ten_length, d.ten_velocity, d.ten_J,
+                d.qfrc_applied, d.xfrc_applied, m.tendon_lengthspring,
+                mt.knots, mt.table, mt.slope, mt.cursor, mt.values, motor.kv, motor.ids,
+                cables.ids, cables.G, cables.rot_qadr, cables.rot_dof, cables.L0_offset, cables.EA, cables.c,
+                cables.jsrc, cables.jrow, cables.jcol, cables.dt, cables.tension, cables.stretch, cables.rest_length,
+                cables.slack_time, cables.min_tension, cables.max_tension, cables.energy, d.energy,
+                wt.knots, wt.table, wt.slope, wt.cursor, wt.values, drag.ids, drag.coef, drag.v6, drag.force,
+                *rail_args, recorder.buffer, rec_row)
+            recorder.rows = int(rec_row[0])
+            if bad >= 0:
+                return bad
+            if i1 <= nsteps:
+                fast.stop(on_stop, i1)
+            i0 = i1
+        return -1
 
 
-def run_python(m, d, *, nsteps, every, plugins, motor, recorder, stops, on_stop, check):
+def run_python(m, d, *, nsteps, every, plugins, motor, recorder, stops, on_stop, check, sensors=False):
     """The same loop in plain Python, calling each plugin's ``before_step`` (the reference engine)."""
     step1, step2 = mujoco.mj_step1, mujoco.mj_step2
     qfrc, xfrc = d.qfrc_applied, d.xfrc_applied
     hooks = [p.before_step for p in plugins]
     stops = [s for s in stops if 0 < s <= nsteps]
-    k = 0
-    for i in range(nsteps + 1):
-        if k < len(stops) and stops[k] == i:
-            on_stop(i)
-            k += 1
-        step1(m, d)
-        qfrc[:] = 0.0
-        xfrc[:] = 0.0
-        for h in hooks:
-            h(m, d)
-        if i % every == 0:
-            recorder.record(d)
-            if check(d):
-                return i
-        if i == nsteps:
-            break
-        step2(m, d)
-    return -1
+    with fast_options(m, d, sensors=sensors) as fast:
+        k = 0
+        for i in range(nsteps + 1):
+            if k < len(stops) and stops[k] == i:
+                fast.stop(on_stop, i)
+                k += 1
+            step1(m, d)
+            qfrc[:] = 0.0
+            xfrc[:] = 0.0
+            for h in hooks:
+                h(m, d)
+            if i % every == 0:
+                recorder.record(d)
+                if check(d):
+                    return i
+            if i == nsteps:
+                break
+            step2(m, d)
+        return -1
