@@ -1,0 +1,78 @@
+"""The MuJoCo options the step loops run under (quaycrane_mj._mjc.fast_options) change no number."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+import quaycrane_mj as qc
+from quaycrane_mj import _mjc, engine
+
+from .conftest import SCENE
+
+
+class _PlainOptions:
+    """fast_options' interface, doing nothing: MuJoCo as the model says, sensors every step."""
+
+    def __init__(self, m, d, *, sensors=False):
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return None
+
+    def stop(self, on_stop, i):
+        on_stop(i)
+
+
+def _run(eng, frames):
+    motors = {"motor_hoist_left": qc.MotorCommand(speed=[(0.0, 157.08)]),
+              "motor_hoist_right": qc.MotorCommand(speed=[(0.0, 100.0)], brake=[(0.0, 0), (0.015, 1)]),
+              "motor_trolley": qc.MotorCommand(speed=[(0.0, 30.0)])}
+    return qc.simulate(SCENE, duration=0.03, record_rate=2000, motors=motors, engine=eng, record_energy=True,
+                       wind=[1.0, 5.0, 0.0], parameters={"rail.amplitude": 1e-4}, spreader_offset=[0.0, 0.01, 0.0],
+                       frame_rate=200, on_frame=lambda m, d: frames.append((d.geom_xpos.copy(), d.sensordata.copy())))
+
+
+@pytest.mark.parametrize("eng", ["compiled", "python"])
+def test_same_numbers_with_and_without_fast_options(eng, monkeypatch):
+    fast_frames, plain_frames = [], []
+    fast = _run(eng, fast_frames)
+    with monkeypatch.context() as mp:
+        mp.setattr(engine, "fast_options", _PlainOptions)
+        plain = _run(eng, plain_frames)
+    for n in fast.names:
+        assert np.array_equal(fast[n], plain[n]), n
+    assert fast.info["slack_time"] == plain.info["slack_time"]
+    assert len(fast_frames) == len(plain_frames) == 7
+    for (xa, sa), (xb, sb) in zip(fast_frames, plain_frames):
+        assert np.array_equal(xa, xb)
+        # sensors at a frame: the current state's (fast) or the previous step's (plain): one step apart
+        assert np.allclose(sa, sb, rtol=1e-3, atol=1e-3)
+    assert any(not np.array_equal(sa, sb) for (_, sa), (_, sb) in zip(fast_frames[1:], plain_frames[1:]))
+
+
+def test_options_are_restored_after_the_run():
+    got = []
+    hook = _mjc._mjcb_time.value
+    qc.simulate(SCENE, duration=0.001, frame_rate=1000.0, on_frame=lambda m, d: got.append(int(m.opt.disableflags)))
+    assert all(not f & mujoco.mjtDisableBit.mjDSBL_SENSOR for f in got)  # a frame sees the model's own flags
+    assert _mjc._mjcb_time.value == hook  # the profiler hook is back
+
+
+def test_contacts_possible():
+    crane = mujoco.MjModel.from_xml_path(str(SCENE))
+    assert not _mjc.contacts_possible(crane)  # every geom of the crane is visual
+    m = mujoco.MjModel.from_xml_string(
+        "<mujoco><worldbody><geom type='plane' size='1 1 .1'/><body pos='0 0 1'><freejoint/>"
+        "<geom size='.1'/></body></worldbody></mujoco>")
+    assert _mjc.contacts_possible(m)
+    d = mujoco.MjData(m)
+    with _mjc.fast_options(m, d):
+        assert not m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
+        for _ in range(500):
+            mujoco.mj_step(m, d)
+    assert d.ncon > 0  # the ball landed: collisions were still detected
