@@ -1,0 +1,45 @@
+"""scripts/bench.py --quick runs and writes every key of its JSON. No timing is asserted here."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_bench_quick_writes_its_json(tmp_path):
+    out = tmp_path / "bench.json"
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    p = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench.py"), "--quick", "--quiet", "--json", str(out)],
+                       cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert "real-time factor" in p.stdout and "| dt (s) |" in p.stdout
+    r = json.loads(out.read_text())
+    assert r["quick"] is True
+    for key in ("machine", "scenario", "floor", "full", "ratio", "rtf", "profile", "render", "accuracy",
+                "constraint_cost_experiment", "targets"):
+        assert key in r, key
+    for key in ("cpu", "cores", "mujoco", "numpy", "numba"):
+        assert r["machine"][key], key
+    for key in ("mj_step_python_us", "rollout_us", "mj_step_python_fast_options_us"):
+        assert r["floor"][key]["median"] > 0, key
+    assert r["full"]["compiled_us"]["median"] > 0 and r["full"]["python_engine_us"] >= 0
+    assert r["full"]["engines_bit_identical"] is True
+    assert set(r["ratio"]) == {"full_over_bare_mj_step", "full_over_rollout", "full_over_bare_same_options"}
+    assert r["rtf"]["paper_timestep"]["rtf"] > 0 and r["rtf"]["default_timestep"]["rtf"] > 0
+    assert r["render"]["renderer"]["fps"] > 0 and r["render"]["video"]["frames"] > 0
+    assert "available" in r["profile"]["loop"] and r["profile"]["mujoco_stages_us"]["step"] > 0
+    rows = r["accuracy"]["rows"]
+    assert [row["timestep"] for row in rows] == [5e-6, 1e-5, 2e-5, 5e-5, 1e-4]
+    for row in rows:
+        assert row["status"] in ("ok", "diverged")
+        if row["status"] == "ok":
+            assert row["wall_s"] > 0 and row["height_gain"] > 0
+        else:
+            assert row["diverged_at"] >= 0
+    assert rows[0]["status"] == "ok"  # the reference
+    assert set(r["targets"]) == {"full_over_bare_le_1_5", "rtf_ge_1", "video_adds_no_more_than_frames"}
