@@ -17,6 +17,7 @@ from __future__ import annotations
 import ctypes
 import glob
 import os
+import threading
 
 import llvmlite.binding as _llvm
 import mujoco
@@ -50,6 +51,9 @@ MJOBJ_BODY = int(mujoco.mjtObj.mjOBJ_BODY)
 #: MuJoCo's profiler hook (``mjcb_time``), which the bindings set: with it, every step reads the
 #: clock about thirty times to fill ``data.timer``.
 _mjcb_time = ctypes.c_void_p.in_dll(_lib, "mjcb_time")
+_hook_lock = threading.Lock()
+_hook_users = 0  # fast_options contexts open now (in any thread); the first saves the hook, the last restores it
+_hook_saved = None
 
 
 def contacts_possible(m: mujoco.MjModel) -> bool:
@@ -74,7 +78,8 @@ class fast_options:
     as ``fast.stop(on_stop, i)``. Inside, per step:
 
     * ``mjcb_time`` is off: no profiler clock reads (``data.timer`` does not count meanwhile; the
-      hook is process-wide, so neither does that of another thread stepping MuJoCo at the time);
+      hook is process-wide: it stays off while any such loop runs, in any thread, and the last one
+      to end puts it back);
     * collision detection is off (``mjDSBL_CONTACT``) where :func:`contacts_possible` is False
       (the crane's geoms are visual, contype = conaffinity = 0: there is nothing to find);
     * with ``sensors=False``, MuJoCo's sensors are off (``mjDSBL_SENSOR``): nothing that the loop
@@ -98,17 +103,24 @@ class fast_options:
         if self.skip_sensors:
             flags |= int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
         self.fast_flags = flags
-        self.saved_time = None
 
     def __enter__(self) -> "fast_options":
-        self.saved_time = _mjcb_time.value
-        _mjcb_time.value = None
+        global _hook_users, _hook_saved
+        with _hook_lock:
+            if _hook_users == 0:
+                _hook_saved = _mjcb_time.value
+                _mjcb_time.value = None
+            _hook_users += 1
         self.m.opt.disableflags = self.fast_flags
         return self
 
     def __exit__(self, *exc) -> None:
-        _mjcb_time.value = self.saved_time
+        global _hook_users
         self.m.opt.disableflags = self.saved_flags
+        with _hook_lock:
+            _hook_users -= 1
+            if _hook_users == 0:
+                _mjcb_time.value = _hook_saved
 
     def stop(self, on_stop, i: int) -> None:
         """Call ``on_stop(i)`` with the model's own flags back on and the sensors current."""

@@ -76,3 +76,15 @@ def test_contacts_possible():
         for _ in range(500):
             mujoco.mj_step(m, d)
     assert d.ncon > 0  # the ball landed: collisions were still detected
+
+
+def test_profiler_hook_survives_overlapping_runs():
+    hook = _mjc._mjcb_time.value
+    m = mujoco.MjModel.from_xml_path(str(SCENE))
+    a, b = _mjc.fast_options(m, mujoco.MjData(m)), _mjc.fast_options(m, mujoco.MjData(m))
+    a.__enter__()
+    b.__enter__()
+    a.__exit__(None, None, None)  # the first to start ends first, as two threads may
+    assert _mjc._mjcb_time.value is None  # b still runs without the clock
+    b.__exit__(None, None, None)
+    assert _mjc._mjcb_time.value == hook
