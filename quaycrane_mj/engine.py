@@ -5,7 +5,7 @@ Both run, per step ``i``::
     apply brake events due at t_i          (Python, between steps)
     mj_step1                               positions, velocities, tendon lengths and Jacobians
     clear qfrc_applied, xfrc_applied
-    motor, cable, drag (, rail) kernels    the plugins' forces from that state
+    motor, cable, friction, drag (, rail)  the plugins' forces from that state
     record every ``every`` steps           raw row: t, qpos, qvel, act, ..., tensions, air force
     mj_step2                               actuation, acceleration, integration
 
@@ -34,6 +34,7 @@ from ._jit import kernel
 from ._mjc import fast_options, mj_step1, mj_step2
 from .plugins.aero import drag_kernel
 from .plugins.cable import cable_kernel
+from .plugins.friction import friction_kernel
 from .plugins.motor import motor_kernel
 from .plugins.rail import rail_kernel
 from .recording import snapshot_kernel
@@ -60,6 +61,7 @@ def _run_chunk(mp, dp, i0, i1, nsteps, every, dt, t0, limit,
                c_ids, c_G, c_rq, c_rd, c_L0off, c_EA, c_c, c_jsrc, c_jrow, c_jcol, c_dt,
                c_tension, c_stretch, c_rest, c_slack, c_min, c_max, c_energy, mj_energy,
                w_knots, w_table, w_slope, w_cursor, w_wind, d_ids, d_coef, d_v6, d_force,
+               f_dofs, f_torque, f_omega_s,
                has_rail, r_tq, r_tv, r_amp, r_k, r_wy, r_coef, r_damp, r_ids, r_dofs, r_z, r_zdot,
                buf, rec_row):
     """Steps ``i0 .. i1-1`` (the last, ``nsteps``, without ``mj_step2``). Returns the step index at
@@ -72,6 +74,7 @@ def _run_chunk(mp, dp, i0, i1, nsteps, every, dt, t0, limit,
         motor_kernel(t, m_knots, m_table, m_slope, m_cursor, m_w0, m_kv, m_ids, actvel, ctrl)
         cable_kernel(qpos, qvel, ten_length, ten_velocity, ten_J, qfrc, c_ids, c_G, c_rq, c_rd, c_L0off, c_EA,
                      c_c, c_jsrc, c_jrow, c_jcol, c_dt, c_tension, c_stretch, c_rest, c_slack, c_min, c_max, c_energy)
+        friction_kernel(qvel, f_dofs, f_torque, f_omega_s, qfrc)
         drag_kernel(mp, dp, t, w_knots, w_table, w_slope, w_cursor, w_wind, d_ids, d_coef, d_v6, d_force, xfrc)
         if has_rail:
             rail_kernel(qpos, qvel, r_tq, r_tv, r_amp, r_k, r_wy, r_coef, r_damp, r_ids, r_dofs, lengthspring,
@@ -89,7 +92,7 @@ def _run_chunk(mp, dp, i0, i1, nsteps, every, dt, t0, limit,
     return -1
 
 
-def run_compiled(m, d, *, nsteps, every, motor, cables, drag, rail, recorder, stops, on_stop, limit,
+def run_compiled(m, d, *, nsteps, every, motor, cables, friction, drag, rail, recorder, stops, on_stop, limit,
                  sensors=False):
     """Run the fused loop from step 0 to ``nsteps``, pausing before each step in ``stops``.
 
@@ -127,6 +130,7 @@ def run_compiled(m, d, *, nsteps, every, motor, cables, drag, rail, recorder, st
                 cables.jsrc, cables.jrow, cables.jcol, cables.dt, cables.tension, cables.stretch, cables.rest_length,
                 cables.slack_time, cables.min_tension, cables.max_tension, cables.energy, d.energy,
                 wt.knots, wt.table, wt.slope, wt.cursor, wt.values, drag.ids, drag.coef, drag.v6, drag.force,
+                friction.dofs, friction.torque, friction.omega_s,
                 *rail_args, recorder.buffer, rec_row)
             recorder.rows = int(rec_row[0])
             if bad >= 0:

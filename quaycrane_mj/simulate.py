@@ -19,7 +19,7 @@ import numpy as np
 from . import __version__
 from .commands import MotorCommand, Wind
 from .model import MOTORS, CraneModel, ModelError, load
-from .plugins import AirDrag, AsynchronousMotors, Cables, RailExcitation
+from .plugins import AirDrag, AsynchronousMotors, Cables, RailExcitation, RotorFriction
 from .engine import _diverged, run_compiled, run_python
 from .recording import Recorder
 from .statics import InitialState, equilibrium
@@ -28,6 +28,8 @@ from .statics import InitialState, equilibrium
 PLUGIN_PARAMETERS = {
     "rail.amplitude": (0.0, "m", "height amplitude of the rail profile Z(y) under the wheels (eq. 14-15; 0: off)"),
     "rail.wavelength": (0.5, "m", "wavelength of the rail profile along Y"),
+    "friction.regularization_speed": (1e-3, "rad/s", "speed below which the rotors' Coulomb friction "
+                                      "M_fr sign(omega) is regularised as M_fr tanh(omega / omega_s)"),
 }
 
 #: Fraction of the diagonal estimate 2/omega that a time step may use (see StabilityEstimate).
@@ -88,11 +90,13 @@ class StabilityEstimate:
 
 
 def stability_estimate(model: mujoco.MjModel, data: mujoco.MjData, cables: Cables,
-                       motors: AsynchronousMotors) -> StabilityEstimate:
+                       motors: AsynchronousMotors, friction: RotorFriction | None = None) -> StabilityEstimate:
     """Estimate the stiffest mode: every spring's k (dL/dq)^2 against the joint-space inertia diagonal.
 
     Springs counted: cables (tendon Jacobian and routing map), MuJoCo's fixed tendons (belts, wheels)
     and the motors' electromagnetic stiffness U^2 C (eq. 1 rings as a spring at frequencies >> d).
+    The rotors' regularised friction is an explicit damper of M_fr / omega_s: its rate
+    (M_fr / omega_s) / I counts like an omega (explicit limit 2 / rate).
     """
     M = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, M)
@@ -117,6 +121,11 @@ def stability_estimate(model: mujoco.MjModel, data: mujoco.MjData, cables: Cable
         w = math.sqrt(motors.gear[i] ** 2 * motors.C[i] / Mdiag[dof])
         best = max(best, (w, f"{motors.names[i]} (U^2 C = {motors.gear[i] ** 2 * motors.C[i]:.4g} N m/rad) on "
                              f"{model.joint(model.actuator_trnid[a, 0]).name}"))
+    if friction is not None:
+        for k, dof in enumerate(friction.dofs):
+            rate = friction.torque[k] / friction.omega_s / Mdiag[dof]
+            best = max(best, (rate, f"the friction of {model.joint(model.dof_jntid[dof]).name} "
+                                    f"regularised over {friction.omega_s:g} rad/s"))
     omega, element = best
     return StabilityEstimate(omega=omega, element=element,
                              max_timestep=STABILITY_MARGIN * 2.0 / omega if omega > 0 else math.inf)
@@ -241,12 +250,13 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
     crane_run = dataclasses.replace(crane, model=m)
     motor = AsynchronousMotors(crane_run, commands)
     cables = Cables(crane_run)
+    friction = RotorFriction(crane_run, omega_s=plugin_params["friction.regularization_speed"])
     drag = AirDrag(crane_run, wind_model)
     rail = None
     if plugin_params["rail.amplitude"] != 0.0:
         rail = RailExcitation(crane_run, amplitude=plugin_params["rail.amplitude"],
                               wavelength=plugin_params["rail.wavelength"])
-    plugins: list = [motor, cables, drag] + ([rail] if rail else [])
+    plugins: list = [motor, cables, friction, drag] + ([rail] if rail else [])
     for p in plugins:
         p.take_over(m)
 
@@ -254,7 +264,7 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
     if rail is not None:
         rail.reset(m, d)  # the rail's heights under the parked wheels enter the initial equilibrium
     init: InitialState = equilibrium(crane_run, m, d, cables, motor, height=height, offset=offset)
-    stab = stability_estimate(m, d, cables, motor)
+    stab = stability_estimate(m, d, cables, motor, friction)
     if check_stability and dt > stab.max_timestep:
         raise TimestepError(f"timestep = {dt:g} s is too large: the stiffest mode, {stab.element}, rings at "
                             f"{stab.omega:.4g} rad/s and needs timestep < 0.9 x 2/omega = {stab.max_timestep:.3g} s "
@@ -291,7 +301,8 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
     warn0 = np.array([w.number for w in d.warning])
     on_stop(0)
     if engine == "compiled":
-        bad = run_compiled(m, d, nsteps=nsteps, every=every, motor=motor, cables=cables, drag=drag, rail=rail,
+        bad = run_compiled(m, d, nsteps=nsteps, every=every, motor=motor, cables=cables, friction=friction,
+                           drag=drag, rail=rail,
                            recorder=rec, stops=stops, on_stop=on_stop, limit=RUNAWAY_SPEED)
     elif engine == "python":
         bad = run_python(m, d, nsteps=nsteps, every=every, plugins=plugins, motor=motor, recorder=rec, stops=stops,

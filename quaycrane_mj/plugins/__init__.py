@@ -10,14 +10,16 @@ Each plugin is a small object:
   before the plugins run) or writes its own actuators' ``ctrl``.
 
 Modules: :mod:`.motor` (eq. 1 asynchronous motors and brakes), :mod:`.cable` (eq. 10 tension-only
-cables with drum/sheave payout, eq. 18-19, 31), :mod:`.aero` (eq. 38-39 air drag and wind),
-:mod:`.rail` (rail excitation Z11, Z12 of eq. 14-15).
+cables with drum/sheave payout, eq. 18-19, 31), :mod:`.friction` (the rotors' Coulomb friction,
+eq. 18-19, 26-30), :mod:`.aero` (eq. 38-39 air drag and wind), :mod:`.rail` (rail excitation Z11, Z12
+of eq. 14-15).
 """
 
 from .aero import AirDrag
 from .base import Plugin
 from .cable import Cables
+from .friction import RotorFriction
 from .motor import AsynchronousMotors
 from .rail import RailExcitation
 
-__all__ = ["AirDrag", "AsynchronousMotors", "Cables", "Plugin", "RailExcitation"]
+__all__ = ["AirDrag", "AsynchronousMotors", "Cables", "Plugin", "RailExcitation", "RotorFriction"]
