@@ -68,12 +68,14 @@
         <default class="drum">
           <!-- Bearing friction of drums and pulleys (eq. 26-30, M_fr11..M_fr14): not in Table 1.
                Assumed 1e-4 N m, a small ball-bearing drag torque at this scale (~1 % of the
-               drums' static cable torque, 0.075 N m). -->
+               drums' static cable torque, 0.075 N m). The friction plugin applies it as
+               M_fr tanh(omega / omega_s) and switches MuJoCo's frictionloss constraint off. -->
           <joint frictionloss="1e-4"/>
         </default>
         <default class="sheave">
           <!-- Sheave friction (eq. 18-19, M_fr21, M_fr22): not in Table 1. Assumed 4e-5 N m:
-               bearing coefficient 0.005 x bearing load 2 x 0.94 N x bearing radius 4 mm. -->
+               bearing coefficient 0.005 x bearing load 2 x 0.94 N x bearing radius 4 mm.
+               Applied by the friction plugin, as for the drums. -->
           <joint frictionloss="4e-5"/>
           <geom rgba="0.6 0.6 0.65 1"/>
         </default>
