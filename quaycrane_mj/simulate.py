@@ -275,8 +275,9 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
     d.time = 0.0
     motor.reset(m, d, torque=init.motor_torque)
     cables.reset(m, d, rest_length=init.rest_length)
-    for p in plugins[2:]:
-        p.reset(m, d)
+    for p in (friction, drag, rail):
+        if p is not None:
+            p.reset(m, d)
 
     n_samples = nsteps // every + 1
     rec = Recorder(crane_run, cables, drag, n_samples, energy=record_energy)
