@@ -18,7 +18,7 @@ import numpy as np
 
 from . import __version__
 from .commands import MotorCommand, Wind
-from .model import MOTORS, CraneModel, ModelError, load
+from .model import MOTORS, CraneModel, load
 from .plugins import AirDrag, AsynchronousMotors, Cables, RailExcitation, RotorFriction
 from .engine import _diverged, run_compiled, run_python
 from .recording import Recorder

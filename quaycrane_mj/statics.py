@@ -137,14 +137,13 @@ def equilibrium(crane: CraneModel, model: mujoco.MjModel, data: mujoco.MjData, c
         return f[crane_dofs].copy()
 
     x = np.zeros(len(free_dofs) + len(motors.ids))
-    scale = np.ones_like(x)
     for _ in range(6):
         r = residual(x)
         if np.abs(r).max() < 1e-10:
             break
         K = np.zeros((len(crane_dofs), x.size))
         for j in range(x.size):
-            h = 1e-7 * scale[j]
+            h = 1e-7  # m or rad for positions, N m for torques: all unknowns are O(1e-5 .. 1e-2)
             xp = x.copy()
             xp[j] += h
             K[:, j] = (residual(xp) - r) / h

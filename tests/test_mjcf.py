@@ -11,6 +11,7 @@ import pytest
 
 import quaycrane_mj as qc
 from quaycrane_mj.model import BRAKES, CABLES, MOTORS, REQUIRED_BODIES
+from quaycrane_mj.plugins.cable import GeometryWarning, tangent_mismatches
 
 from .conftest import MODEL_DIR, PAPER_MOTORS, ROOT
 
@@ -29,6 +30,11 @@ def test_scene_steps_in_plain_mujoco_with_the_spreader_at_rest(path):
         mujoco.mj_step(m, d)
     assert all(w.number == 0 for w in d.warning)
     assert abs(d.body("spreader").xpos[2] - z0) < 1e-4
+
+
+def test_shipped_cable_sites_sit_on_their_rims():
+    m = mujoco.MjModel.from_xml_path(str(MODEL_DIR / "scene.xml"))
+    assert tangent_mismatches(m) == []
 
 
 def test_names_scripts_rely_on():
@@ -69,7 +75,9 @@ def _lift_speed(res, t0=1.5):
 def test_editing_the_drum_radius_in_the_mjcf_changes_the_lift_speed(tmp_path):
     """Drum barrel 0.04 -> 0.05 m in the XML: the spreader rises at omega0/U * R11/R12 * r_drum / 2."""
     scene = _edited_copy(tmp_path, r'(<geom name="drum_(left|right)" class="rotor" size=")0\.04', r"\g<1>0.05", 2)
-    res = qc.simulate(scene, duration=3.0, timestep=2e-5, motors=PAPER_MOTORS)
+    # the tangent sites p9 and p15 were not moved: the loader says so, and runs
+    with pytest.warns(GeometryWarning, match=r"cable_front_5 leaves drum_left at site p9_front, 0\.04 m from its axis"):
+        res = qc.simulate(scene, duration=3.0, timestep=2e-5, motors=PAPER_MOTORS)
     w_pulley = 157.08 / 20  # rad/s, U_red = 20
     expected = w_pulley * 0.02 / 0.04 * 0.05 / 2  # belt R11/R12, drum barrel, four falls
     assert _lift_speed(res) == pytest.approx(expected, rel=0.01)

@@ -28,11 +28,17 @@ MuJoCo's own tendon spring and damper (which the bare viewer uses) are switched 
 
 from __future__ import annotations
 
+import warnings
+
 import mujoco
 import numpy as np
 
 from .._jit import kernel
 from ..model import CABLES, CraneModel, ModelError, custom_text, rotor_radius_geom
+
+
+class GeometryWarning(UserWarning):
+    """The MJCF's geometry is inconsistent in a way that runs but is probably not meant."""
 
 
 def routing_matrix(m: mujoco.MjModel, cables=CABLES) -> tuple[np.ndarray, list[str]]:
@@ -66,6 +72,39 @@ def routing_matrix(m: mujoco.MjModel, cables=CABLES) -> tuple[np.ndarray, list[s
         for body, s in row:
             G[i, rotors.index(body)] += s * m.geom_size[rotor_radius_geom(m, body), 0]
     return G, rotors
+
+
+def tangent_mismatches(m: mujoco.MjModel, cables=CABLES, rel: float = 0.01) -> list[str]:
+    """Cable end sites that are not on their drum's or sheave's rim (at the MJCF's reference pose).
+
+    A cable leaves a drum or sheave tangentially, so the site where it does lies at the rotor's
+    radius from its axis. After editing a radius without moving the site (or the reverse) the payout
+    uses the new radius while the geometry keeps the old one; this lists each such case as a message.
+    """
+    d = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d)
+    out = []
+    G, rotors = routing_matrix(m, cables)
+    for i, c in enumerate(cables):
+        t = m.tendon(c).id
+        sites = [int(m.wrap_objid[k]) for k in range(m.tendon_adr[t], m.tendon_adr[t] + m.tendon_num[t])
+                 if m.wrap_type[k] == mujoco.mjtWrap.mjWRAP_SITE]
+        for j in np.flatnonzero(G[i]):
+            body = rotors[j]
+            jnt = m.body_jntadr[m.body(body).id]
+            a, n = d.xanchor[jnt], d.xaxis[jnt]
+            r = abs(G[i, j])
+
+            def dist(s_):
+                v = d.site_xpos[s_] - a
+                return float(np.linalg.norm(v - (v @ n) * n))
+
+            near = min(sites, key=lambda s_: abs(dist(s_) - r))
+            if abs(dist(near) - r) > rel * r:
+                out.append(f"{c} leaves {body} at site {m.site(near).name}, {dist(near):.4g} m from its axis, but "
+                           f"{body}'s radius (its cylinder geom's size[0]) is {r:.4g} m: move the site onto the rim "
+                           f"if the cable should leave tangentially")
+    return out
 
 
 @kernel
@@ -125,12 +164,16 @@ class Cables:
         m = crane.model
         self.names = tuple(names)
         self.ids = np.array([m.tendon(n).id for n in self.names], dtype=np.int64)
-        n, nv = len(self.ids), m.nv
+        n = len(self.ids)
         self.k_mjcf = m.tendon_stiffness[self.ids].copy()
         L_ref = m.tendon_length0[self.ids]
         self.EA = self.k_mjcf * L_ref  # N; k at the MJCF pose's length
         self.c = m.tendon_damping[self.ids] * L_ref  # N s; damping per unit length, c = c_A / L0
         self.G, self.rotors = routing_matrix(m, self.names)
+        mismatched = tangent_mismatches(m, self.names)
+        if mismatched:
+            warnings.warn("cable sites off their rotors' rims:\n  " + "\n  ".join(mismatched), GeometryWarning,
+                          stacklevel=2)
         joints = [m.body_jntadr[m.body(b).id] for b in self.rotors]
         self.rot_qadr = m.jnt_qposadr[joints].astype(np.int64)
         self.rot_dof = m.jnt_dofadr[joints].astype(np.int64)
