@@ -82,8 +82,9 @@ def test_editing_the_drum_radius_in_the_mjcf_changes_the_lift_speed(tmp_path):
     expected = w_pulley * 0.02 / 0.04 * 0.05 / 2  # belt R11/R12, drum barrel, four falls
     assert _lift_speed(res) == pytest.approx(expected, rel=0.01)
     # the same through a parameter override gives the same run, bit for bit
-    again = qc.simulate(MODEL_DIR / "scene.xml", duration=3.0, timestep=2e-5, motors=PAPER_MOTORS,
-                        parameters={"drum_left.radius": 0.05, "drum_right.radius": 0.05})
+    with pytest.warns(GeometryWarning):
+        again = qc.simulate(MODEL_DIR / "scene.xml", duration=3.0, timestep=2e-5, motors=PAPER_MOTORS,
+                            parameters={"drum_left.radius": 0.05, "drum_right.radius": 0.05})
     assert np.array_equal(again["spreader_z"], res["spreader_z"])
 
 
