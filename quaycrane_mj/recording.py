@@ -29,38 +29,29 @@ from .plugins.cable import Cables
 
 
 @kernel
+def _put(row, k, src):
+    """Copy the 1-D array ``src`` into ``row`` from index ``k``; return the index after it."""
+    for i in range(src.size):
+        row[k + i] = src[i]
+    return k + src.size
+
+
+@kernel
 def snapshot_kernel(row, t, qpos, qvel, act, actuator_velocity, tension, force, wind, mj_energy, cable_energy):
     """Copy the raw state into one preallocated row: [t, qpos, qvel, act, actuator_velocity, tension,
     force (flattened), wind, MuJoCo's energy (potential, kinetic), cable energy]. Named channels are
     derived from these rows after the run."""
-    k = 0
-    row[k] = t
-    k += 1
-    for i in range(qpos.size):
-        row[k] = qpos[i]
-        k += 1
-    for i in range(qvel.size):
-        row[k] = qvel[i]
-        k += 1
-    for i in range(act.size):
-        row[k] = act[i]
-        k += 1
-    for i in range(actuator_velocity.size):
-        row[k] = actuator_velocity[i]
-        k += 1
-    for i in range(tension.size):
-        row[k] = tension[i]
-        k += 1
+    row[0] = t
+    k = _put(row, 1, qpos)
+    k = _put(row, k, qvel)
+    k = _put(row, k, act)
+    k = _put(row, k, actuator_velocity)
+    k = _put(row, k, tension)
     for i in range(force.shape[0]):
-        for j in range(3):
-            row[k] = force[i, j]
-            k += 1
-    for i in range(wind.size):
-        row[k] = wind[i]
-        k += 1
-    row[k] = mj_energy[0]
-    row[k + 1] = mj_energy[1]
-    row[k + 2] = cable_energy[0]
+        k = _put(row, k, force[i])
+    k = _put(row, k, wind)
+    k = _put(row, k, mj_energy)
+    _put(row, k, cable_energy)
 
 
 class Recorder:
