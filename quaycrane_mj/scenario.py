@@ -223,6 +223,8 @@ class Initial(_Strict):
                                   description="m, world X Y Z; displacement from the rest pose under the trolley")
     spreader_velocity: Vec3 = Field([0.0, 0.0, 0.0], examples=[[0.0, 0.1, 0.0]],
                                     description="m/s, world frame; initial linear velocity")
+    spreader_yaw: float = Field(0.0, ge=-0.5, le=0.5, examples=[0.01],
+                                description="rad; initial skew about Z, released from rest")
 
 
 class MotorSpec(_Strict):
@@ -232,6 +234,8 @@ class MotorSpec(_Strict):
                                    description="[[t (s), w0 (rad/s)], ...]: synchronous speed, piecewise linear")
     brake: Any = Field(False, examples=[[[0.0, 0.0], [4.0, 1.0]]],
                        description="true/false for the whole run, or [[t (s), 0 or 1], ...] (a step function)")
+    power: bool = Field(True, examples=[False],
+                        description="false: the motor is de-energised (no torque; speed ignored)")
 
     @field_validator("speed")
     @classmethod
@@ -260,7 +264,7 @@ class MotorSpec(_Strict):
     def command(self) -> MotorCommand:
         """The :class:`~quaycrane_mj.commands.MotorCommand` this spec describes."""
         brake = self.brake if isinstance(self.brake, bool) else tuple((t, x) for t, x in self.brake)
-        return MotorCommand(speed=tuple((t, w) for t, w in self.speed), brake=brake)
+        return MotorCommand(speed=tuple((t, w) for t, w in self.speed), brake=brake, power=self.power)
 
 
 class Gust(_Strict):
@@ -378,6 +382,7 @@ class Scenario(_Strict):
             spreader_height=self.initial.spreader_height,
             spreader_offset=tuple(self.initial.spreader_offset),
             spreader_velocity=tuple(self.initial.spreader_velocity),
+            spreader_yaw=self.initial.spreader_yaw,
             motors={n: spec.command() for n, spec in self.motors.items()},
             wind=self.wind.wind(),
             parameters=dict(self.parameters),

@@ -171,7 +171,7 @@ def _steps(duration: float, dt: float, what: str) -> int:
 def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float | None = None,
              record_rate: float = 1000.0, payload_mass: float | None = None,
              spreader_height: float | None = None, spreader_offset: Sequence[float] = (0.0, 0.0, 0.0),
-             spreader_velocity: Sequence[float] = (0.0, 0.0, 0.0),
+             spreader_velocity: Sequence[float] = (0.0, 0.0, 0.0), spreader_yaw: float = 0.0,
              motors: Mapping[str, MotorCommand] | None = None, wind: Wind | Sequence[float] | None = None,
              parameters: Mapping[str, float] | None = None,
              progress: Callable[[float, float], None] | None = None,
@@ -191,6 +191,7 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
         spreader_offset: Initial displacement (m, world X, Y, Z) from the spreader's rest position
             under the trolley; the spreader is released from rest there.
         spreader_velocity: Initial linear velocity of the spreader (m/s, world frame).
+        spreader_yaw: Initial skew of the spreader about Z (rad), released from rest there.
         motors: Motor name -> :class:`MotorCommand`; motors not named stay parked (brake on).
         wind: A :class:`Wind`, or a constant wind vector (m/s).
         parameters: Overrides of MJCF values (see :func:`quaycrane_mj.model.parameter_table`) and of
@@ -263,7 +264,10 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
     d = mujoco.MjData(m)
     if rail is not None:
         rail.reset(m, d)  # the rail's heights under the parked wheels enter the initial equilibrium
-    init: InitialState = equilibrium(crane_run, m, d, cables, motor, height=height, offset=offset)
+    if not math.isfinite(spreader_yaw) or abs(spreader_yaw) > 0.5:
+        raise ValueError(f"spreader_yaw = {spreader_yaw!r}: must be a skew within +/-0.5 rad, e.g. 0.01")
+    init: InitialState = equilibrium(crane_run, m, d, cables, motor, height=height, offset=offset,
+                                     yaw=float(spreader_yaw))
     stab = stability_estimate(m, d, cables, motor, friction)
     if check_stability and dt > stab.max_timestep:
         raise TimestepError(f"timestep = {dt:g} s is too large: the stiffest mode, {stab.element}, rings at "
@@ -326,6 +330,7 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
         "spreader_height": height,
         "spreader_offset": list(offset),
         "spreader_velocity": list(vel),
+        "spreader_yaw": float(spreader_yaw),
         "parameters": {**crane.overrides, **plugin_params},
         "motors": {n: dataclasses.asdict(commands[n]) if n in commands else "parked" for n in MOTORS},
         "wind": [list(map(float, r)) for r in wind_model.as_array()],

@@ -66,8 +66,14 @@ def _rope_groups(cables: Cables) -> list[list[int]]:
 
 
 def equilibrium(crane: CraneModel, model: mujoco.MjModel, data: mujoco.MjData, cables: Cables,
-                motors: AsynchronousMotors, *, height: float, offset=(0.0, 0.0, 0.0)) -> InitialState:
+                motors: AsynchronousMotors, *, height: float, offset=(0.0, 0.0, 0.0),
+                yaw: float = 0.0) -> InitialState:
     """Put ``data`` in static equilibrium with the spreader's mass centre at ``height`` (+ ``offset``).
+
+    A ``yaw`` (rad, about Z) is applied last, after the cables' unstretched lengths are fixed for the
+    level spreader: the spreader starts twisted against its cables, as if turned by hand and released
+    (its skew is held mainly by the cables' stretch, so unstretched lengths chosen at the twisted pose
+    would make the twisted pose the equilibrium instead).
 
     ``model`` must already be taken over by the plugins (native cable springs and motor bias off).
     On return ``data.qpos`` holds the equilibrium; velocities are zero.
@@ -158,4 +164,6 @@ def equilibrium(crane: CraneModel, model: mujoco.MjModel, data: mujoco.MjData, c
     L = d.ten_length[cables.ids].copy()
     rest = cables.rest_length_for_tension(L, tension)
     d.qvel[:] = 0.0
+    if yaw:
+        d.qpos[qa + 3:qa + 7] = (np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2))
     return InitialState(tension=tension, rest_length=rest, motor_torque=torque, hand_force=hand)

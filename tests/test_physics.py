@@ -201,3 +201,51 @@ def test_rail_excitation_pitches_the_parked_trolley():
     pitch = res["trolley_pitch"] - flat["trolley_pitch"]
     assert pitch.mean() == pytest.approx(expected, rel=0.01)
     assert np.ptp(pitch) < 0.01 * abs(expected)  # it starts in that equilibrium, no transient
+
+
+def test_skew_mode_frequency_is_that_of_the_inclined_cables():
+    """Released with a small skew, the spreader twists at sqrt(k_psi / I_zz) (3 %), where k_psi is
+    the stiffness the cables give the skew: each rope (5+6, 7+8, in series through its frictionless
+    sheave) stretched by its first-order length change dL/dpsi (cables 6 and 7 converge on point 12,
+    so they change length with the skew), plus the tensions' torsional-pendulum term T r^2 / L."""
+    res = qc.simulate(SCENE, duration=1.5, timestep=2e-5, record_rate=2000, spreader_yaw=2e-4, motors=PARKED)
+    m = load(SCENE).model
+    d = mujoco.MjData(m)
+    d.qpos[:] = res.info["final_qpos"]
+    q = m.jnt_qposadr[m.joint("spreader_free").id]
+    d.qpos[q:q + 3] = (0.0, 0.0, 1.0)
+    d.qpos[q + 3:q + 7] = (1.0, 0.0, 0.0, 0.0)  # the level pose
+    mujoco.mj_forward(m, d)
+    yaw_dof = m.jnt_dofadr[m.joint("spreader_free").id] + 5
+    J = {c: 0.0 for c in CABLES}
+    for c in CABLES:
+        t = m.tendon(c).id
+        for k in range(m.ten_J_rowadr[t], m.ten_J_rowadr[t] + m.ten_J_rownnz[t]):
+            if m.ten_J_colind[k] == yaw_dof:
+                J[c] = d.ten_J[k]
+    L0 = res.info["initial_rest_length"]
+    k = {c: m.tendon_stiffness[m.tendon(c).id] * m.tendon_length0[m.tendon(c).id] / L0[c] for c in CABLES}
+    k_psi = 0.0
+    for plane in ("front", "back"):
+        for a, b in ((5, 6), (7, 8)):
+            ca, cb = f"cable_{plane}_{a}", f"cable_{plane}_{b}"
+            k_rope = 1.0 / (1.0 / k[ca] + 1.0 / k[cb])
+            k_psi += k_rope * (J[ca] + J[cb]) ** 2
+    sp = m.body("spreader").id
+    for c in CABLES:
+        t = m.tendon(c).id
+        s = next(m.wrap_objid[j] for j in range(m.tendon_adr[t], m.tendon_adr[t] + 2)
+                 if m.body_rootid[m.site_bodyid[m.wrap_objid[j]]] == sp)
+        r = d.site_xpos[s] - d.xpos[sp]
+        k_psi += res.info["initial_tension"][c] * (r[0] ** 2 + r[1] ** 2) / L0[c]
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    f_expected = math.sqrt(k_psi / M[yaw_dof, yaw_dof]) / (2 * math.pi)
+    yaw, t = res["spreader_yaw"], res.time
+    s = np.signbit(yaw)
+    idx = np.flatnonzero(s[1:] != s[:-1])
+    tc = t[idx] - yaw[idx] * (t[idx + 1] - t[idx]) / (yaw[idx + 1] - yaw[idx])
+    assert len(tc) >= 8 and yaw[0] == pytest.approx(2e-4)
+    f_measured = 1.0 / (2 * np.mean(np.diff(tc)))
+    assert f_measured == pytest.approx(f_expected, rel=0.03), (f_measured, f_expected)
+    assert 3.0 < f_expected < 4.5  # the ~4 Hz mode seen in the paper run's cable tensions

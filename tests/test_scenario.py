@@ -65,6 +65,14 @@ def test_valid_document_passes_both_stages():
     assert 0 < checked.max_timestep < math.inf
 
 
+def test_skew_and_power_reach_simulate(valid_doc):
+    valid_doc["initial"]["spreader_yaw"] = 0.01
+    valid_doc["motors"]["motor_hoist_left"] = {"power": False, "brake": False}
+    kw = S.validate(valid_doc).simulate_kwargs()
+    assert kw["spreader_yaw"] == 0.01
+    assert kw["motors"]["motor_hoist_left"] == MotorCommand(speed=((0.0, 0.0),), brake=False, power=False)
+
+
 def test_defaults_come_from_the_mjcf(valid_doc):
     for key in ("timestep",):
         del valid_doc[key]
@@ -94,6 +102,9 @@ SCHEMA_BREAKS = [
                                          "Example: initial: {spreader_offset: [0.0, 0.05, 0.0]}"]),
     ("initial.spreader_height", -1.0, ["initial.spreader_height = -1.0", "must be > 0",
                                        "Example: initial: {spreader_height: 1.0}"]),
+    ("initial.spreader_yaw", 1.0, ["initial.spreader_yaw = 1.0", "Example: initial: {spreader_yaw: 0.01}"]),
+    ("motors.motor_hoist_left.power", "off", ["motors.motor_hoist_left.power = 'off'", "expected true or false",
+                                              "Example: motors: {motor_hoist_left: {power: false}}"]),
     ("motors.motor_hoist_left.speed", [[1.0, 0.0], [0.0, 157.08]],
      ["motors.motor_hoist_left.speed = [[1.0, 0.0], [0.0, 157.08]]", "increase", "Example: motors: "
       "{motor_hoist_left: {speed: [[0.0, 0.0], [0.5, 157.08]]}}"]),
