@@ -196,7 +196,8 @@ def _cmd_info(args) -> int:
     for k, v, u, doc in rows:
         w(f"  {k:{wk}s}  {v:>{wv}s} {u:{wu}s}  {doc}")
     w("\nother scenario keys: payload.mass (kg), initial.spreader_height (m), initial.spreader_offset (m), "
-      "initial.spreader_velocity (m/s), wind.velocity (m/s), duration (s), timestep (s), record_rate (Hz), video.*")
+      "initial.spreader_velocity (m/s), initial.spreader_yaw (rad), wind.velocity (m/s), duration (s), timestep (s), "
+      "record_rate (Hz), motors.NAME.power, video.*")
     return EXIT_OK
 
 
