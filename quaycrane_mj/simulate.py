@@ -244,6 +244,10 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
     vel = tuple(float(x) for x in spreader_velocity)
     if len(offset) != 3 or len(vel) != 3:
         raise ValueError("spreader_offset and spreader_velocity are 3-vectors (m, m/s; world X, Y, Z)")
+    if not math.isfinite(spreader_yaw) or abs(spreader_yaw) > 0.5:
+        raise ValueError(f"spreader_yaw = {spreader_yaw!r}: must be a skew within +/-0.5 rad, e.g. 0.01")
+    if engine not in ("compiled", "python"):
+        raise ValueError(f"engine = {engine!r}: expected 'compiled' or 'python'")
     commands = dict(motors or {})
     height = float(m.body_pos[crane.spreader_body, 2] if spreader_height is None else spreader_height)
 
@@ -264,8 +268,6 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
     d = mujoco.MjData(m)
     if rail is not None:
         rail.reset(m, d)  # the rail's heights under the parked wheels enter the initial equilibrium
-    if not math.isfinite(spreader_yaw) or abs(spreader_yaw) > 0.5:
-        raise ValueError(f"spreader_yaw = {spreader_yaw!r}: must be a skew within +/-0.5 rad, e.g. 0.01")
     init: InitialState = equilibrium(crane_run, m, d, cables, motor, height=height, offset=offset,
                                      yaw=float(spreader_yaw))
     stab = stability_estimate(m, d, cables, motor, friction)
@@ -309,11 +311,9 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
         bad = run_compiled(m, d, nsteps=nsteps, every=every, motor=motor, cables=cables, friction=friction,
                            drag=drag, rail=rail,
                            recorder=rec, stops=stops, on_stop=on_stop, limit=RUNAWAY_SPEED)
-    elif engine == "python":
+    else:
         bad = run_python(m, d, nsteps=nsteps, every=every, plugins=plugins, motor=motor, recorder=rec, stops=stops,
                          on_stop=on_stop, check=lambda dd: _diverged(dd.qpos, dd.qvel, dd.act, RUNAWAY_SPEED))
-    else:
-        raise ValueError(f"engine = {engine!r}: expected 'compiled' or 'python'")
     _check(m, d, warn0, stab, dt, diverged=bad >= 0)
 
     info = {

@@ -104,7 +104,3 @@ class AsynchronousMotors:
         tab = self.inputs
         motor_kernel(data.time, tab.knots, tab.table, tab.slope, tab.cursor, tab.values, self.kv, self.ids,
                      data.actuator_velocity, data.ctrl)
-
-    def torque(self, data: mujoco.MjData) -> np.ndarray:
-        """Shaft torques (N m), one per motor."""
-        return data.act[self.act_adr]
