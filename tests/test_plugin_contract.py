@@ -253,6 +253,10 @@ def test_a_new_process_steps_without_compiling(tmp_path):
         res = qc.simulate({str(SCENE)!r}, duration=0.01, timestep=1e-4)
         fn = next(iter(engine._LOOPS.values()))
         print("MISSES", sum(fn.stats.cache_misses.values()), "HITS", sum(fn.stats.cache_hits.values()))
+        print("SCIPY_LINALG", "scipy.linalg" in sys.modules)  # numba's BLAS probe skipped (quaycrane_mj._jit)
+        import numba, numpy as np
+        dot = numba.njit(lambda a, b: np.dot(a, b))  # a user's kernel with BLAS still compiles and runs
+        print("DOT", float(dot(np.eye(3), np.arange(3.0)).sum()))
     """)
     env = {**os.environ, "QUAYCRANE_CACHE_DIR": str(tmp_path / "cache")}
     outs = [subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=600)
@@ -262,6 +266,8 @@ def test_a_new_process_steps_without_compiling(tmp_path):
     first, second = (o.stdout.split("MISSES")[1].split() for o in outs)
     assert int(first[0]) >= 1  # compiled and saved the first time
     assert int(second[0]) == 0 and int(second[2]) >= 1  # loaded from disk the second time
+    # start-up: running the simulator did not import scipy.linalg (0.3 s), and np.dot still works after it
+    assert "SCIPY_LINALG False" in outs[1].stdout and "DOT 3.0" in outs[1].stdout, outs[1].stdout
 
 
 def test_the_chains_matrix_exponential_matches_scipys():
