@@ -104,3 +104,21 @@ def test_moving_a_cable_anchor_in_the_mjcf_changes_the_cable(tmp_path):
         else:
             assert abs(dl) < 1e-9, c
     assert moved.info["model_sha256"] != base.info["model_sha256"]
+
+
+def test_a_process_recompiles_an_mjcf_edited_between_two_loads(tmp_path):
+    """qc.load compiles each MJCF once per process (quaycrane_mj.model._compiled): an edit of the file,
+    or of a file it includes, must still show at the next load, and each load gets its own model."""
+    folder = tmp_path / "crane"
+    shutil.copytree(MODEL_DIR, folder)
+    first = qc.load(folder / "scene.xml")
+    trolley = first.model.body("trolley").id
+    before = float(first.model.body_mass[trolley])
+    first.model.body_mass[trolley] = 123.0  # a caller's edit of its copy stays in its copy
+    assert float(qc.load(folder / "scene.xml").model.body_mass[trolley]) == before
+    text = (folder / "quay_crane.xml").read_text()
+    edited = re.sub(r'(<body name="trolley".*?<inertial[^>]*mass=")[0-9.eE+-]+', r"\g<1>7.5", text, count=1,
+                    flags=re.S)
+    assert edited != text, "the trolley's <inertial mass> was not found: update this test's pattern"
+    (folder / "quay_crane.xml").write_text(edited)  # the included file, not the scene
+    assert float(qc.load(folder / "scene.xml").model.body_mass[trolley]) == 7.5
