@@ -762,7 +762,7 @@ def main(argv=None) -> int:
     log = (lambda *a: None) if args.quiet else (lambda *a: print(*a, file=sys.stderr, flush=True))
     r = {"schema": "quaycrane-bench/1", "quick": args.quick, "machine": machine()} if args.sweeps_only else run(args)
     if args.sweeps_only or not (args.quick or args.no_sweeps):
-        r["sweep"] = sweep_bench.sweep_benchmark(log=log)
+        r["sweep"] = sweep_bench.sweep_benchmark(log=log, repeats=args.repeats)
     r["bench_wall_s"] = time.perf_counter() - t0
     print(("" if args.sweeps_only else table(r)) + (sweep_bench.table(r["sweep"]) if "sweep" in r else ""))
     print(f"\n(benchmark took {r['bench_wall_s']:.0f} s)")

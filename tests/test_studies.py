@@ -254,11 +254,13 @@ def test_local_processes_and_ray_write_the_same_bytes(tmp_path):
         rep = run_sweep(sw, out=out, quiet=True, **kw)
         assert rep.all_ok and rep.ran == 2
         trees[how] = {i: _tree(out / "runs" / i) for i in ("000", "001")}
+        trees[how]["summary figures"] = _tree(out / "figures")  # drawn on the 2 local workers, or here
         if how == "ray":
             assert rep.ray_startup is not None and rep.ray_startup > 0
         os.rename(out, tmp_path / f"out_{how}")  # the same DIR each time: the resolved files name it
     assert set(trees["serial"]["000"]) >= {"timeseries.csv", "timeseries.npz", "metrics.json",
                                            "scenario.resolved.yaml", "figures/fig5_cargo_vertical_velocity.png"}
+    assert len(trees["serial"]["summary figures"]) >= 2
     assert trees["local"] == trees["serial"]
     assert trees["ray"] == trees["serial"]
     assert trees["serial"]["000"]["timeseries.csv"] != trees["serial"]["001"]["timeseries.csv"]
@@ -355,3 +357,45 @@ def test_a_dead_worker_loses_only_its_runs_and_the_rest_are_kept():
             got += [o.id for o in outcomes if o.status == "ok"]
     assert "001" in e.value.ids and "worker process died" in str(e.value)
     assert sorted(got + e.value.ids) == ["000", "001", "002", "003"]  # every run either came back or is listed
+
+
+def _exit_the_first_time(marker: str, task):
+    """Unpickled in a worker: the first time, end that worker at once (a lost worker or node); after, the task."""
+    import os as _os
+
+    if not _os.path.exists(marker):
+        open(marker, "w").close()
+        _os._exit(3)
+    return task
+
+
+class _KillsItsWorkerOnce:
+    def __init__(self, marker, task):
+        self.marker, self.task = marker, task
+
+    def __reduce__(self):
+        return (_exit_the_first_time, (self.marker, self.task))
+
+
+def test_a_ray_task_whose_worker_dies_is_retried_and_its_run_finishes(tmp_path):
+    """A Ray worker that dies mid-task (as on a lost node) costs a retry, not the run (max_retries=3)."""
+    ray = pytest.importorskip("ray")
+    import sys as _sys
+
+    from quaycrane_mj.scenario import load_scenario
+    from quaycrane_mj.studies.execute import ray_tasks, start_ray
+
+    c = load_scenario(BASE, ["duration=0.01", "video.enabled=false"])
+    marker = str(tmp_path / "died-once")
+    batch_list = [[Task("000", c, "x/000", "y", (), False)],
+                  [_KillsItsWorkerOnce(marker, Task("001", c, "x/001", "y", (), False))]]
+    ray.cloudpickle.register_pickle_by_value(_sys.modules[__name__])  # the workers cannot import tests/
+    r, started = start_ray(None, 2)
+    try:
+        got = sorted(o.id for outcomes in ray_tasks(batch_list, r) for o in outcomes if o.status == "ok")
+    finally:
+        ray.cloudpickle.unregister_pickle_by_value(_sys.modules[__name__])
+        if started:
+            r.shutdown()
+    assert os.path.exists(marker)  # the worker did die once
+    assert got == ["000", "001"]

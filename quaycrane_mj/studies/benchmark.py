@@ -47,13 +47,16 @@ def _timed(sweep: Path, out: Path, **kw) -> dict:
             "ray_shutdown_s": rep.ray_shutdown}
 
 
-def sweep_benchmark(*, quick: bool = False, duration: float = 3.0, n_overhead: int = 16,
+def sweep_benchmark(*, quick: bool = False, duration: float = 3.0, n_overhead: int = 16, repeats: int = 3,
                     log: Callable[[str], None] = lambda s: None) -> dict:
-    """Run the sweep measurements (see the module's docstring); returns every number (s)."""
+    """Run the sweep measurements (see the module's docstring); returns every number (s).
+
+    The speed-up is measured ``repeats`` times, serial and local interleaved (so that a change of the
+    machine's load hits both), and the pair with the median speed-up is reported beside every pair's."""
     import importlib.util
 
     if quick:
-        duration, n_overhead = 0.05, 4
+        duration, n_overhead, repeats = 0.05, 4, 1
     tmp = Path(tempfile.mkdtemp(prefix="quaycrane-bench-sweep-"))
     out: dict = {"duration": duration, "runs": 8, "workers": 2, "n_overhead": n_overhead,
                  "cores": len(os.sched_getaffinity(0))}
@@ -62,14 +65,23 @@ def sweep_benchmark(*, quick: bool = False, duration: float = 3.0, n_overhead: i
         tiny = _write(tmp, "tiny", 0.01, n_overhead, False)
         log("sweep: warm-up ...")
         _timed(_write(tmp, "warm", 0.01, 1, True), tmp / "warm", workers=1)
-        log(f"sweep: 8 runs of {duration:g} s, serial ...")
-        serial = _timed(eight, tmp / "serial", workers=1)
-        log("sweep: 8 runs, 2 local workers ...")
-        local = _timed(eight, tmp / "local", workers=2)
-        same = all((tmp / "serial" / "runs" / i / f).read_bytes() == (tmp / "local" / "runs" / i / f).read_bytes()
-                   for i in ("000", "007") for f in ("timeseries.csv", "metrics.json"))
-        out["speedup"] = {"serial": serial, "local_2": local, "speedup": serial["wall_s"] / local["wall_s"],
-                          "identical_results": same}
+        pairs = []
+        for k in range(max(1, repeats)):
+            log(f"sweep: 8 runs of {duration:g} s, serial ({k + 1}/{repeats}) ...")
+            serial = _timed(eight, tmp / f"serial{k}", workers=1)
+            log(f"sweep: 8 runs, 2 local workers ({k + 1}/{repeats}) ...")
+            local = _timed(eight, tmp / f"local{k}", workers=2)
+            same = all((tmp / f"serial{k}" / rel).read_bytes() == (tmp / f"local{k}" / rel).read_bytes()
+                       for rel in [*(f"runs/{i}/{f}" for i in ("000", "007") for f in ("timeseries.csv", "metrics.json")),
+                                   *(p.relative_to(tmp / f"serial{k}").as_posix()
+                                     for p in sorted((tmp / f"serial{k}" / "figures").glob("*.png")))])
+            pairs.append({"serial": serial, "local_2": local, "speedup": serial["wall_s"] / local["wall_s"],
+                          "identical_results": same})
+            shutil.rmtree(tmp / f"serial{k}", ignore_errors=True)
+            shutil.rmtree(tmp / f"local{k}", ignore_errors=True)
+        ranked = sorted(pairs, key=lambda p: p["speedup"])
+        out["speedup"] = {**ranked[len(ranked) // 2], "all": [p["speedup"] for p in pairs],
+                          "identical_results": all(p["identical_results"] for p in pairs)}
         log(f"sweep: per-run overhead, {n_overhead} runs of 0.01 s ...")
         ov = {}
         for name, kw, w in (("serial", {"workers": 1}, 1), ("local_2", {"workers": 2}, 2)):
@@ -99,13 +111,15 @@ def sweep_benchmark(*, quick: bool = False, duration: float = 3.0, n_overhead: i
 def table(r: dict) -> str:
     """The section's Markdown lines."""
     s = r["speedup"]
-    L = [f"\n### Sweeps (quaycrane sweep)\n",
+    L = ["\n### Sweeps (quaycrane sweep)\n",
          f"8 runs of the paper's hoist start-up, {r['duration']:g} s each, full result folders with figures "
          f"({r['cores']} cores; load average {', '.join(f'{x:.1f}' for x in r['load_average'] or [])}):\n",
          "| executor | wall (s) | runs' own time (s) |", "| --- | ---: | ---: |",
          f"| serial (--workers 1, in process) | {s['serial']['wall_s']:.1f} | {s['serial']['runs_own_s']:.1f} |",
          f"| 2 local workers | {s['local_2']['wall_s']:.1f} | {s['local_2']['runs_own_s']:.1f} |", "",
-         f"speed-up on 2 workers: **{s['speedup']:.2f}x** (target >= 1.8); results identical: {s['identical_results']}",
+         f"speed-up on 2 workers: **{s['speedup']:.2f}x** (target >= 1.8; the median of "
+         f"{', '.join(f'{x:.2f}' for x in s.get('all', [s['speedup']]))}); run folders and summary figures identical: "
+         f"{s['identical_results']}",
          "", f"per-run overhead ({r['n_overhead']} runs of 0.01 s, no figures; workers x wall - the runs' own time, "
          "per run):\n", "| executor | wall (s) | overhead per run (s) |", "| --- | ---: | ---: |"]
     for k, label in (("serial", "serial"), ("local_2", "2 local workers (start included)"),

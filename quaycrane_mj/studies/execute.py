@@ -141,7 +141,7 @@ def serial(batch_list: Sequence[Sequence[Task]]) -> Iterator[list[Outcome]]:
 
 #: Imported once by the fork server, so that each worker starts with them loaded (not seconds of imports).
 PRELOAD = ["quaycrane_mj.studies.execute", "quaycrane_mj.runner", "quaycrane_mj.simulate", "quaycrane_mj.results",
-           "quaycrane_mj.scenario", "matplotlib.backends.backend_agg"]
+           "quaycrane_mj.scenario", "matplotlib.backends.backend_agg", "quaycrane_mj.studies._warm"]
 
 
 def _context(mp):
@@ -154,21 +154,17 @@ def _context(mp):
     return mp.get_context("spawn")
 
 
-def local_pool(batch_list: Sequence[Sequence[Task]], workers: int) -> Iterator[list[Outcome]]:
-    """Run the batches on ``workers`` local processes (from a fork server: no state inherited from the driver).
+def _pool_outcomes(pool, batch_list: Sequence[Sequence[Task]]) -> Iterator[list[Outcome]]:
+    """Submit the batches to a process pool and yield their outcomes as they finish.
 
     Raises:
         LostRuns: A worker process died; the runs not finished are listed.
     """
     import concurrent.futures as cf
-    import multiprocessing as mp
     from concurrent.futures.process import BrokenProcessPool
 
-    ctx = _context(mp)
-    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init)
     futures = {pool.submit(run_batch, b): b for b in batch_list}
     yielded = set()
-    finished = False
     try:
         for f in cf.as_completed(futures):
             try:
@@ -178,7 +174,6 @@ def local_pool(batch_list: Sequence[Sequence[Task]], workers: int) -> Iterator[l
             yielded.add(f)
             yield out
         else:
-            finished = True
             return
         lost = []
         for fut, b in futures.items():  # the pool broke: keep what finished, report the rest
@@ -193,10 +188,16 @@ def local_pool(batch_list: Sequence[Sequence[Task]], workers: int) -> Iterator[l
     finally:
         for f in futures:
             f.cancel()
-        if not finished:  # interrupted (Ctrl-C) or broken: do not wait for the runs in flight
-            for proc in list(getattr(pool, "_processes", {}).values()):
-                proc.terminate()
-        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def local_pool(batch_list: Sequence[Sequence[Task]], workers: int) -> Iterator[list[Outcome]]:
+    """Run the batches on ``workers`` local processes (from a fork server: no state inherited from the driver).
+
+    Raises:
+        LostRuns: A worker process died; the runs not finished are listed.
+    """
+    with Executor(workers) as ex:
+        yield from ex.run(batch_list)
 
 
 def import_ray():
@@ -259,34 +260,125 @@ def ray_tasks(batch_list: Sequence[Sequence[Task]], ray) -> Iterator[list[Outcom
         raise LostRuns(lost, why)
 
 
-def execute(batch_list: Sequence[Sequence[Task]], *, workers: int, ray_address: str | None | bool = False,
-            on_ray_start: Callable[[float], None] | None = None,
-            on_ray_stop: Callable[[float], None] | None = None) -> Iterator[list[Outcome]]:
-    """Run the batches on the chosen executor, yielding each batch's outcomes as it finishes.
+def _warm() -> None:
+    """A worker's first task, submitted when the pool is made: it forks the worker (the fork server's
+    imports done) while the driver validates the sweep's points."""
+
+
+def _map_one(job):
+    fn, item = job
+    return fn(item)
+
+
+class Executor:
+    """The executor of one sweep, alive from before validation to after the summary.
+
+    Local worker processes are started in a background thread as soon as the executor is entered,
+    so the fork server's imports (about a second) overlap the driver's validation of the points;
+    the same workers then run the batches and draw the summary's figures (:meth:`map`). On Ray, or
+    with one worker, :meth:`map` runs in this process.
 
     Args:
-        batch_list: From :func:`batches`.
         workers: Local worker processes (1: in this process). With Ray: the CPUs of a local Ray.
         ray_address: False: local; None or "": Ray (``RAY_ADDRESS``, else a local Ray); a string: that
             cluster.
         on_ray_start: Called with Ray's start-up time (s).
-        on_ray_stop: Called with the time its shutdown took (s), when this call started Ray.
+        on_ray_stop: Called with the time its shutdown took (s), when this executor started Ray.
     """
-    if ray_address is False:
-        if workers <= 1:
+
+    def __init__(self, workers: int, *, ray_address: str | None | bool = False,
+                 on_ray_start: Callable[[float], None] | None = None,
+                 on_ray_stop: Callable[[float], None] | None = None):
+        self.workers = max(1, int(workers))
+        self.ray_address = ray_address
+        self.on_ray_start, self.on_ray_stop = on_ray_start, on_ray_stop
+        self._pool = None
+        self._starter = None
+        self._ray = None
+        self._ray_started = False
+        self._finished = True
+
+    @property
+    def local_pool(self) -> bool:
+        return self.ray_address is False and self.workers > 1
+
+    def __enter__(self) -> "Executor":
+        if self.local_pool:
+            import threading
+
+            self._starter = threading.Thread(target=self._start_pool, name="quaycrane-pool-start", daemon=True)
+            self._starter.start()
+        return self
+
+    def _start_pool(self) -> None:
+        import concurrent.futures as cf
+        import multiprocessing as mp
+
+        pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=_context(mp), initializer=_worker_init)
+        self._warmups = [pool.submit(_warm) for _ in range(self.workers)]
+        self._pool = pool
+
+    def _get_pool(self):
+        if self._starter is not None:
+            self._starter.join()
+            self._starter = None
+        return self._pool
+
+    def _get_ray(self):
+        if self._ray is None:
+            t0 = time.perf_counter()
+            self._ray, self._ray_started = start_ray(self.ray_address or None, self.workers)
+            if self.on_ray_start is not None:
+                self.on_ray_start(time.perf_counter() - t0)
+        return self._ray
+
+    def map(self, fn: Callable, items: Sequence) -> list:
+        """``[fn(x) for x in items]``, on the local workers when there are some (``fn`` must pickle)."""
+        from concurrent.futures.process import BrokenProcessPool
+
+        items = list(items)
+        if not self.local_pool or len(items) < 2:
+            return [fn(x) for x in items]
+        try:
+            return list(self._get_pool().map(_map_one, [(fn, x) for x in items]))
+        except BrokenProcessPool:  # a worker died earlier in the sweep (its runs are reported lost): here
+            return [fn(x) for x in items]
+
+    def run(self, batch_list: Sequence[Sequence[Task]]) -> Iterator[list[Outcome]]:
+        """Run the batches, yielding each batch's outcomes as it finishes.
+
+        Raises:
+            LostRuns: A worker process died, or a Ray task was lost; the runs not finished are listed.
+        """
+        if self.ray_address is not False:
+            yield from ray_tasks(batch_list, self._get_ray())
+        elif self.workers <= 1:
             yield from serial(batch_list)
         else:
-            yield from local_pool(batch_list, min(workers, len(batch_list)) or 1)
-        return
-    t0 = time.perf_counter()
-    ray, started = start_ray(ray_address or None, workers)
-    if on_ray_start is not None:
-        on_ray_start(time.perf_counter() - t0)
-    try:
-        yield from ray_tasks(batch_list, ray)
-    finally:
-        if started:
+            self._finished = False
+            yield from _pool_outcomes(self._get_pool(), batch_list)
+            self._finished = True
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        pool = self._get_pool() if self.local_pool else None
+        if pool is not None:
+            if exc_type is not None or not self._finished:  # interrupted or broken: do not wait for runs
+                for proc in list(getattr(pool, "_processes", {}).values()):
+                    proc.terminate()
+            pool.shutdown(wait=True, cancel_futures=True)
+        if self._ray is not None and self._ray_started:
             t1 = time.perf_counter()
-            ray.shutdown()
-            if on_ray_stop is not None:
-                on_ray_stop(time.perf_counter() - t1)
+            self._ray.shutdown()
+            if self.on_ray_stop is not None:
+                self.on_ray_stop(time.perf_counter() - t1)
+
+
+def execute(batch_list: Sequence[Sequence[Task]], *, workers: int, ray_address: str | None | bool = False,
+            on_ray_start: Callable[[float], None] | None = None,
+            on_ray_stop: Callable[[float], None] | None = None) -> Iterator[list[Outcome]]:
+    """Run the batches on the chosen executor (an :class:`Executor` for just this call), yielding each
+    batch's outcomes as it finishes. Arguments as :class:`Executor`'s."""
+    if ray_address is False and workers > 1:
+        workers = min(workers, len(batch_list)) or 1
+    with Executor(workers, ray_address=ray_address, on_ray_start=on_ray_start, on_ray_stop=on_ray_stop) as ex:
+        yield from ex.run(batch_list)

@@ -23,7 +23,7 @@ import csv
 import json
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -114,8 +114,10 @@ def collect(out: str | Path) -> tuple[dict, list[dict], dict[str, str]]:
     return man, rows, units
 
 
-def write_summary(out: str | Path, *, figures: bool = True) -> Path:
-    """Write ``summary.csv`` (and the figures) of a sweep folder from its finished runs."""
+def write_summary(out: str | Path, *, figures: bool = True, map_fn: Callable | None = None) -> Path:
+    """Write ``summary.csv`` (and the figures) of a sweep folder from its finished runs.
+
+    ``map_fn``: how the figures are drawn (:func:`write_figures`)."""
     out = Path(out)
     man, rows, units = collect(out)
     axes = man["axes"]
@@ -131,7 +133,7 @@ def write_summary(out: str | Path, *, figures: bool = True) -> Path:
                         r["message"], *[_cell(r["metrics"].get(n)) for n in names]])
     tmp.replace(path)
     if figures:
-        write_figures(out, man, rows, units)
+        write_figures(out, man, rows, units, map_fn=map_fn)
     return path
 
 
@@ -158,33 +160,18 @@ def figure_metrics(man: Mapping, rows: list[dict]) -> list[str]:
     return [n for n in names if "." not in n and _varies([r["metrics"].get(n) for r in ok])]
 
 
-def write_figures(out: Path, man: Mapping, rows: list[dict], units: Mapping[str, str]) -> list[Path]:
-    """``figures/<metric>_vs_<axis>.png`` and, for a two-axis grid, ``figures/heatmap_<metric>.png``."""
-    import numpy as np
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
+def figure_jobs(man: Mapping, rows: list[dict], units: Mapping[str, str]) -> list[tuple[str, str, dict]]:
+    """The summary's figures as plain data, one ``(file name, kind, what to draw)`` per figure: each drawn
+    by :func:`draw_figure` alone, so that a sweep's workers can draw them side by side."""
     from .spec import yaml_value
 
-    folder = out / "figures"
-    if folder.is_dir():
-        for old in folder.glob("*.png"):
-            old.unlink()
-    folder.mkdir(exist_ok=True)
     ok = [r for r in rows if r["status"] == "ok"]
     failed = sum(r["status"] == "failed" for r in rows)
     axes = man["axes"]
     grid = list(man.get("grid", []))
-    metrics = figure_metrics(man, rows)
-    paths = []
     note = f" ({failed} failed run{'s' if failed != 1 else ''} not shown)" if failed else ""
-
-    def new(size=(6.4, 4.4)):
-        fig = Figure(figsize=size, dpi=100, layout="constrained")
-        FigureCanvasAgg(fig)
-        return fig
-
-    for m in metrics:
+    jobs = []
+    for m in figure_metrics(man, rows):
         ylabel = f"{m} ({units[m]})" if units.get(m) else m
         for a in axes:
             xs_all = [r["values"][a] for r in ok]
@@ -194,62 +181,105 @@ def write_figures(out: Path, man: Mapping, rows: list[dict], units: Mapping[str,
             def xpos(v):
                 return float(v) if numeric else cats.index(yaml_value(v))
 
-            fig = new()
-            ax = fig.add_subplot()
             others = [b for b in axes if b != a]
             groups: dict[str, list[dict]] = {}
             lines = a in grid and all(b in grid for b in others)
             for r in ok:
                 key = ", ".join(f"{b} = {yaml_value(r['values'][b])}" for b in others) if lines else ""
                 groups.setdefault(key, []).append(r)
+            series = []
             if lines and len(groups) <= 10:
-                for i, (key, rs) in enumerate(groups.items()):
+                for key, rs in groups.items():
                     pts = sorted((xpos(r["values"][a]), r["metrics"].get(m)) for r in rs)
-                    x = [p[0] for p in pts]
-                    y = [np.nan if p[1] is None else p[1] for p in pts]
-                    ax.plot(x, y, "o-", color=f"C{i % 10}", label=key or None)
-                if len(groups) > 1:
-                    ax.legend(fontsize="small", loc="best")
+                    series.append((key, [p[0] for p in pts], [math.nan if p[1] is None else p[1] for p in pts]))
+                style = "lines"
             else:
-                x = [xpos(r["values"][a]) for r in ok]
-                y = [np.nan if r["metrics"].get(m) is None else r["metrics"][m] for r in ok]
-                ax.plot(x, y, "o", color="C0", ms=4)
-            if not numeric:
-                ax.set_xticks(range(len(cats)), cats, rotation=20, fontsize="small")
-            ax.set_xlabel(a)
-            ax.set_ylabel(ylabel)
-            ax.grid(True, alpha=0.3)
-            ax.set_title(f"{man['name']}: {m} vs {a}{note}", fontsize="medium")
-            p = folder / f"{_slug(m)}_vs_{_slug(a)}.png"
-            fig.savefig(p, metadata={"Software": None})
-            paths.append(p)
+                series.append(("", [xpos(r["values"][a]) for r in ok],
+                               [math.nan if r["metrics"].get(m) is None else r["metrics"][m] for r in ok]))
+                style = "points"
+            jobs.append((f"{_slug(m)}_vs_{_slug(a)}.png", "xy",
+                         {"series": series, "style": style, "cats": cats, "xlabel": a, "ylabel": ylabel,
+                          "title": f"{man['name']}: {m} vs {a}{note}"}))
         if len(axes) == 2 and set(axes) == set(grid):
             a, b = grid
             va = list(dict.fromkeys(yaml_value(r["values"][a]) for r in rows))
             vb = list(dict.fromkeys(yaml_value(r["values"][b]) for r in rows))
-            z = np.full((len(vb), len(va)), np.nan)
+            z = [[math.nan] * len(va) for _ in vb]
             for r in ok:
                 v = r["metrics"].get(m)
                 if v is not None:
-                    z[vb.index(yaml_value(r["values"][b])), va.index(yaml_value(r["values"][a]))] = v
-            fig = new((6.4, 4.8))
-            ax = fig.add_subplot()
-            im = ax.imshow(z, origin="lower", aspect="auto", cmap="viridis")
-            fig.colorbar(im, ax=ax, label=ylabel)
-            ax.set_xticks(range(len(va)), va, fontsize="small")
-            ax.set_yticks(range(len(vb)), vb, fontsize="small")
-            ax.set_xlabel(a)
-            ax.set_ylabel(b)
-            if z.size <= 100:
-                finite = z[np.isfinite(z)]
-                mid = (finite.min() + finite.max()) / 2 if finite.size else 0.0
-                for i in range(z.shape[0]):
-                    for j in range(z.shape[1]):
-                        text = "n/a" if not np.isfinite(z[i, j]) else f"{z[i, j]:.3g}"
-                        ax.text(j, i, text, ha="center", va="center", fontsize="x-small",
-                                color="black" if np.isfinite(z[i, j]) and z[i, j] > mid else "white")
-            ax.set_title(f"{man['name']}: {m}{note}", fontsize="medium")
-            p = folder / f"heatmap_{_slug(m)}.png"
-            fig.savefig(p, metadata={"Software": None})
-            paths.append(p)
+                    z[vb.index(yaml_value(r["values"][b]))][va.index(yaml_value(r["values"][a]))] = v
+            jobs.append((f"heatmap_{_slug(m)}.png", "heatmap",
+                         {"z": z, "va": va, "vb": vb, "xlabel": a, "ylabel": b, "clabel": ylabel,
+                          "title": f"{man['name']}: {m}{note}"}))
+    return jobs
+
+
+def draw_figure(job: tuple[str, str, dict]) -> bytes:
+    """One figure of :func:`figure_jobs` as PNG bytes (the same bytes in any process)."""
+    import io
+
+    import numpy as np
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    _, kind, d = job
+    fig = Figure(figsize=(6.4, 4.4) if kind == "xy" else (6.4, 4.8), dpi=100, layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    if kind == "xy":
+        if d["style"] == "lines":
+            for i, (key, x, y) in enumerate(d["series"]):
+                ax.plot(x, y, "o-", color=f"C{i % 10}", label=key or None)
+            if len(d["series"]) > 1:
+                ax.legend(fontsize="small", loc="best")
+        else:
+            (_, x, y), = d["series"]
+            ax.plot(x, y, "o", color="C0", ms=4)
+        if d["cats"]:
+            ax.set_xticks(range(len(d["cats"])), d["cats"], rotation=20, fontsize="small")
+        ax.set_xlabel(d["xlabel"])
+        ax.set_ylabel(d["ylabel"])
+        ax.grid(True, alpha=0.3)
+    else:
+        z = np.array(d["z"], dtype=float)
+        va, vb = d["va"], d["vb"]
+        im = ax.imshow(z, origin="lower", aspect="auto", cmap="viridis")
+        fig.colorbar(im, ax=ax, label=d["clabel"])
+        ax.set_xticks(range(len(va)), va, fontsize="small")
+        ax.set_yticks(range(len(vb)), vb, fontsize="small")
+        ax.set_xlabel(d["xlabel"])
+        ax.set_ylabel(d["ylabel"])
+        if z.size <= 100:
+            finite = z[np.isfinite(z)]
+            mid = (finite.min() + finite.max()) / 2 if finite.size else 0.0
+            for i in range(z.shape[0]):
+                for j in range(z.shape[1]):
+                    text = "n/a" if not np.isfinite(z[i, j]) else f"{z[i, j]:.3g}"
+                    ax.text(j, i, text, ha="center", va="center", fontsize="x-small",
+                            color="black" if np.isfinite(z[i, j]) and z[i, j] > mid else "white")
+    ax.set_title(d["title"], fontsize="medium")
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", metadata={"Software": None})
+    return buf.getvalue()
+
+
+def write_figures(out: Path, man: Mapping, rows: list[dict], units: Mapping[str, str], *,
+                  map_fn: Callable = None) -> list[Path]:
+    """``figures/<metric>_vs_<axis>.png`` and, for a two-axis grid, ``figures/heatmap_<metric>.png``.
+
+    ``map_fn(draw_figure, jobs)`` draws them (default: one after the other here; a sweep passes its
+    workers' map)."""
+    folder = out / "figures"
+    if folder.is_dir():
+        for old in folder.glob("*.png"):
+            old.unlink()
+    folder.mkdir(exist_ok=True)
+    jobs = figure_jobs(man, rows, units)
+    pngs = (map_fn or (lambda f, xs: [f(x) for x in xs]))(draw_figure, jobs)
+    paths = []
+    for (name, _, _), data in zip(jobs, pngs):
+        p = folder / name
+        p.write_bytes(data)
+        paths.append(p)
     return paths

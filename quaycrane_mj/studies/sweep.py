@@ -27,7 +27,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import TextIO
 
-from .execute import LostRuns, Outcome, Task, batches, execute
+from .execute import Executor, LostRuns, Outcome, Task, batches
 from .spec import Expansion, SweepError
 
 MANIFEST, STATUS = "sweep.json", "status.json"
@@ -208,9 +208,6 @@ def run_sweep(sweep_file: str | Path, *, out: str | Path | None = None, workers:
     Raises:
         SweepError: Bad sweep file, a bad point (nothing runs), an ``out`` holding another sweep.
     """
-    from ..results import MARKER, staged_output
-    from .summary import write_summary
-
     stream = stream or sys.stderr
     t_start = time.perf_counter()
     exp = Expansion(sweep_file)
@@ -234,11 +231,42 @@ def run_sweep(sweep_file: str | Path, *, out: str | Path | None = None, workers:
     elif out.is_dir() and any(p for p in out.iterdir() if p.name != ".sweep.lock"):
         raise SweepError(f"--out {out}: the folder exists and is not a sweep's output (no {MANIFEST}); give a new or "
                          f"empty folder, e.g. --out runs/sweeps/{exp.spec.name}")
+    report = SweepReport(out=out, total=len(exp.points))
+    n_workers = workers or len(os.sched_getaffinity(0))
+
+    def ray_started(seconds: float) -> None:
+        report.ray_startup = seconds
+
+    def ray_stopped(seconds: float) -> None:
+        report.ray_shutdown = seconds
+
+    # The executor lives from before validation (local workers start while the points are checked)
+    # to after the summary (whose figures the workers draw).
+    with Executor(n_workers, ray_address=ray, on_ray_start=ray_started, on_ray_stop=ray_stopped) as executor:
+        _sweep(exp, out, doc, report, executor, n_workers, quiet, retry_failed, stream)
+    report.wall_time = time.perf_counter() - t_start
+    if not quiet and not report.interrupted:
+        failed = f", {len(report.failed)} failed" if report.failed else ""
+        lost = f", {len(report.lost)} not finished" if report.lost else ""
+        print(f"{out}: {report.ok} of {report.total} runs ok{failed}{lost} ({report.ran} run now, {report.skipped} "
+              f"done before); summary.csv, figures/  [{report.wall_time:.1f} s]", file=stream)
+        for pid, msg in list(report.failed.items())[:10]:
+            print(f"  run {pid} failed: {msg}", file=stream)
+    if report.interrupted:
+        raise KeyboardInterrupt
+    return report
+
+
+def _sweep(exp: Expansion, out: Path, doc: dict, report: SweepReport, executor: Executor, n_workers: int,
+           quiet: bool, retry_failed: bool, stream: TextIO) -> None:
+    """:func:`run_sweep`'s work once the folder is checked: validate, run what is missing, summarise."""
+    from ..results import MARKER, staged_output
+    from .summary import write_summary
+
     checked = validate_points(exp)  # every point, before anything runs or is written
 
     out.mkdir(parents=True, exist_ok=True)
     (out / "runs").mkdir(exist_ok=True)
-    report = SweepReport(out=out, total=len(exp.points))
     with _lock(out):
         _atomic_write(out / MANIFEST, json.dumps(doc, indent=1) + "\n")
         for stale in (out / "runs").glob(".*"):  # partial folders of a sweep that was killed
@@ -264,7 +292,6 @@ def run_sweep(sweep_file: str | Path, *, out: str | Path | None = None, workers:
         source = str(exp.base)
         tasks = [Task(p.id, checked[p.id], str(out / "runs" / p.id), source, p.sets, exp.spec.run_figures)
                  for p in todo]
-        n_workers = workers or len(os.sched_getaffinity(0))
         bar = _progress(report.total, report.skipped, exp.spec.name, quiet, stream)
         bar.set_postfix_str(f"ok {report.ok}, failed {len(report.failed)}")
 
@@ -284,16 +311,9 @@ def run_sweep(sweep_file: str | Path, *, out: str | Path | None = None, workers:
             bar.set_postfix_str(f"ok {report.ok}, failed {len(report.failed)}", refresh=False)
             bar.update(1)
 
-        def ray_started(seconds: float) -> None:
-            report.ray_startup = seconds
-
-        def ray_stopped(seconds: float) -> None:
-            report.ray_shutdown = seconds
-
         try:
             if tasks:
-                for outcomes in execute(batches(tasks, n_workers), workers=n_workers, ray_address=ray,
-                                        on_ray_start=ray_started, on_ray_stop=ray_stopped):
+                for outcomes in executor.run(batches(tasks, n_workers)):
                     for o in outcomes:
                         record(o)
         except LostRuns as e:
@@ -305,15 +325,4 @@ def run_sweep(sweep_file: str | Path, *, out: str | Path | None = None, workers:
         finally:
             bar.close()
         if not report.interrupted:
-            write_summary(out)
-    report.wall_time = time.perf_counter() - t_start
-    if not quiet and not report.interrupted:
-        failed = f", {len(report.failed)} failed" if report.failed else ""
-        lost = f", {len(report.lost)} not finished" if report.lost else ""
-        print(f"{out}: {report.ok} of {report.total} runs ok{failed}{lost} ({report.ran} run now, {report.skipped} "
-              f"done before); summary.csv, figures/  [{report.wall_time:.1f} s]", file=stream)
-        for pid, msg in list(report.failed.items())[:10]:
-            print(f"  run {pid} failed: {msg}", file=stream)
-    if report.interrupted:
-        raise KeyboardInterrupt
-    return report
+            write_summary(out, map_fn=executor.map)
