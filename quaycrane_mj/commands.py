@@ -39,8 +39,14 @@ class MotorCommand:
             A 4-pole motor on 50 Hz has omega0 = 2 pi 50 / 2 = 157.08 rad/s.
         brake: Holding brake on the motor shaft, as ``[(t, engaged), ...]`` (a step function), or one
             bool for the whole run.
-        power: False for a de-energised motor: no field, no torque (eq. 1 switched off), the shaft
-            free unless braked. Its ``speed`` is then ignored.
+        power: Whether the motor is energised, as one bool for the whole run or a step function
+            ``[(t, powered), ...]`` (1 = powered, 0 = de-energised: the contactor or the drive's safe torque
+            off opens at ``t``, e.g. an emergency stop). A de-energised motor has no field and gives no
+            torque (eq. 1 switched off, its torque state set to 0 at the switch), its shaft free unless
+            braked; its ``speed`` is ignored meanwhile. Re-energised, eq. 1 builds the torque up again from
+            0 with the motor's time constant 1/d. Switches take effect at the first step boundary at or after
+            ``t`` (as brake events do); ``brake_delay`` does not apply to them. Before the first row the
+            motor is powered (the default), as a brake is released before its first row.
         brake_torque: The brake's torque capacity (N m at the motor shaft, like the motor torque):
             it holds the shaft while the torque needed stays below this and slips against it
             otherwise (Coulomb). None: a rigid brake that never slips.
@@ -49,7 +55,7 @@ class MotorCommand:
 
     speed: Sequence[Sequence[float]] = ((0.0, 0.0),)
     brake: bool | Sequence[Sequence[float]] = False
-    power: bool = True
+    power: bool | Sequence[Sequence[float]] = True
     brake_torque: float | None = None
     brake_delay: float = 0.0
 
@@ -59,15 +65,41 @@ class MotorCommand:
                              f"shaft (e.g. 2x the rated torque), or None for a rigid brake")
         if not (np.isfinite(self.brake_delay) and self.brake_delay >= 0):
             raise ValueError(f"brake_delay = {self.brake_delay!r}: must be >= 0 s, e.g. 0.2")
+        _step_events(self.power, "power", _POWER_ROWS)  # bad schedules fail here, not mid-run
 
     def speed_series(self, name: str) -> np.ndarray:
         return _as_series(self.speed, 1, f"motors.{name}.speed")
 
     def brake_events(self, name: str) -> list[tuple[float, bool]]:
+        """The brake's schedule as ``[(t, engaged), ...]`` (before ``brake_delay``)."""
         if isinstance(self.brake, (bool, np.bool_)):
             return [(0.0, bool(self.brake))]
         a = _as_series(self.brake, 1, f"motors.{name}.brake")
         return [(float(t), bool(v)) for t, v in a]
+
+    def power_events(self, name: str) -> list[tuple[float, bool]]:
+        """The power schedule as ``[(t, powered), ...]``, checked (:func:`_step_events`)."""
+        return _step_events(self.power, f"motors.{name}.power", _POWER_ROWS)
+
+
+_POWER_ROWS = "[t, 0] (de-energised) or [t, 1] (powered)"
+
+
+def _step_events(value, what: str, rows: str) -> list[tuple[float, bool]]:
+    """A bool (the whole run, from t = 0) or a step function ``[[t, 0 or 1], ...]`` as ``[(t, on), ...]``,
+    checked: times finite, >= 0 and strictly increasing, values 0 or 1."""
+    if isinstance(value, (bool, np.bool_)):
+        return [(0.0, bool(value))]
+    if isinstance(value, (int, float, np.number, str)):
+        raise ValueError(f"{what} = {value!r}: expected true, false or a list of {rows} rows, "
+                         f"e.g. [[0.0, 1], [8.0, 0]]")
+    a = _as_series(value, 1, what)
+    if a[0, 0] < 0 or np.any(np.diff(a[:, 0]) <= 0):
+        raise ValueError(f"{what} = {value!r}: times must be >= 0 s and increase strictly, "
+                         f"e.g. [[0.0, 1], [8.0, 0]]")
+    if np.any((a[:, 1] != 0.0) & (a[:, 1] != 1.0)):
+        raise ValueError(f"{what} = {value!r}: each row is {rows}")
+    return [(float(t), bool(v)) for t, v in a]
 
 
 @dataclasses.dataclass(frozen=True)

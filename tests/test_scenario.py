@@ -73,6 +73,32 @@ def test_skew_and_power_reach_simulate(valid_doc):
     assert kw["motors"]["motor_hoist_left"] == MotorCommand(speed=((0.0, 0.0),), brake=False, power=False)
 
 
+def test_a_power_schedule_reaches_simulate(valid_doc):
+    """power: a step function [[t, 0 or 1], ...] becomes MotorCommand.power rows and the motor plugin's events;
+    integer and float 0/1 rows read the same; true/false keep meaning the whole run."""
+    valid_doc["motors"]["motor_hoist_left"] = {"speed": [[0.0, 157.08]], "power": [[0, 1], [8.0, 0.0], [9.5, 1]]}
+    valid_doc["motors"]["motor_hoist_right"] = {"speed": [[0.0, 157.08]], "power": True}
+    kw = S.validate(valid_doc).simulate_kwargs()
+    left, right = kw["motors"]["motor_hoist_left"], kw["motors"]["motor_hoist_right"]
+    assert left.power == ((0.0, 1.0), (8.0, 0.0), (9.5, 1.0))
+    assert left.power_events("motor_hoist_left") == [(0.0, True), (8.0, False), (9.5, True)]
+    assert right.power is True and right.power_events("motor_hoist_right") == [(0.0, True)]
+    assert MotorCommand(power=False).power_events("m") == [(0.0, False)]
+
+
+@pytest.mark.parametrize("power,match", [
+    ("off", r"power = 'off': expected true, false or a list of \[t, 0\] \(de-energised\)"),
+    ([[0.0, 1.0], [0.0, 0.0]], r"power = .*times must be >= 0 s and increase strictly"),
+    ([[-1.0, 0.0]], r"power = .*times must be >= 0 s"),
+    ([[0.0, 2.0]], r"power = .*each row is \[t, 0\] \(de-energised\) or \[t, 1\] \(powered\)"),
+    ([[0.0, math.nan]], r"power: every time and value must be finite"),
+])
+def test_motor_command_refuses_a_bad_power_schedule(power, match):
+    """The Python API checks the schedule when the command is made (not mid-run), naming key and value."""
+    with pytest.raises(ValueError, match=match):
+        MotorCommand(power=power)
+
+
 def test_defaults_come_from_the_mjcf(valid_doc):
     for key in ("timestep",):
         del valid_doc[key]
@@ -103,8 +129,20 @@ SCHEMA_BREAKS = [
     ("initial.spreader_height", -1.0, ["initial.spreader_height = -1.0", "must be > 0",
                                        "Example: initial: {spreader_height: 1.0}"]),
     ("initial.spreader_yaw", 1.0, ["initial.spreader_yaw = 1.0", "Example: initial: {spreader_yaw: 0.01}"]),
-    ("motors.motor_hoist_left.power", "off", ["motors.motor_hoist_left.power = 'off'", "expected true or false",
+    ("motors.motor_hoist_left.power", "off", ["motors.motor_hoist_left.power = 'off'",
+                                              "expected true, false or a list of [t, 0 or 1] rows",
                                               "Example: motors: {motor_hoist_left: {power: false}}"]),
+    ("motors.motor_hoist_left.power", 1, ["motors.motor_hoist_left.power = 1", "expected true, false or a list"]),
+    ("motors.motor_hoist_left.power", [[0.0, 1], [8.0, 0.5]],
+     ["motors.motor_hoist_left.power = [[0.0, 1], [8.0, 0.5]]", "each power row is [t, 0] (de-energised) or "
+      "[t, 1] (powered)", "Example: motors: {motor_hoist_left: {power: false}}"]),
+    ("motors.motor_hoist_left.power", [[0.0, 1], [8.0, 0], [8.0, 1]],
+     ["motors.motor_hoist_left.power = [[0.0, 1], [8.0, 0], [8.0, 1]]", "times must increase strictly"]),
+    ("motors.motor_hoist_left.power", [[-0.5, 0]], ["motors.motor_hoist_left.power = [[-0.5, 0]]", ">= 0 s"]),
+    ("motors.motor_hoist_left.power", [[0.0, 1, 2]], ["motors.motor_hoist_left.power = [[0.0, 1, 2]]",
+                                                      "expected true, false or a list of [t, 0 or 1] rows"]),
+    ("motors.motor_hoist_left.power", [], ["motors.motor_hoist_left.power = []", "expected true, false"]),
+    ("motors.motor_hoist_left.power", [[math.inf, 0]], ["motors.motor_hoist_left.power", "finite"]),
     ("motors.motor_hoist_left.speed", [[1.0, 0.0], [0.0, 157.08]],
      ["motors.motor_hoist_left.speed = [[1.0, 0.0], [0.0, 157.08]]", "increase", "Example: motors: "
       "{motor_hoist_left: {speed: [[0.0, 0.0], [0.5, 157.08]]}}"]),

@@ -110,18 +110,23 @@ def lift_per_shaft_radian(m: mujoco.MjModel, motor: str) -> float:
     return -float(np.sum(dL0)) / G.shape[0] / gear
 
 
-def shaft_angle(times: np.ndarray, speed, brake) -> np.ndarray:
+def _step(times: np.ndarray, value, before: bool) -> np.ndarray:
+    """A bool or a step function [[t, 0 or 1], ...] at ``times`` (``before`` ahead of its first row)."""
+    if isinstance(value, (bool, np.bool_)):
+        return np.full(times.shape, bool(value))
+    b = np.asarray(value, float)
+    idx = np.searchsorted(b[:, 0], times, side="right") - 1
+    return np.where(idx >= 0, b[np.maximum(idx, 0), 1] > 0.5, before)
+
+
+def shaft_angle(times: np.ndarray, speed, brake, power=True) -> np.ndarray:
     """A motor shaft's angle (rad) at ``times`` for a command: the synchronous speed ``speed`` (rows
-    [t, w0], piecewise linear) integrated while the brake (bool or rows [t, 0/1]) is released; slip
-    neglected (it only makes the travel smaller)."""
+    [t, w0], piecewise linear) integrated while the brake (bool or rows [t, 0/1]) is released and the motor
+    powered (``power``, bool or rows [t, 0/1]; unpowered, the shaft is not driven: no commanded travel);
+    slip neglected (it only makes the travel smaller)."""
     speed = np.asarray(speed, float)
     w0 = np.interp(times, speed[:, 0], speed[:, 1])
-    if isinstance(brake, bool):
-        held = np.full(times.shape, brake)
-    else:
-        b = np.asarray(brake, float)
-        idx = np.searchsorted(b[:, 0], times, side="right") - 1
-        held = np.where(idx >= 0, b[np.maximum(idx, 0), 1] > 0.5, False)
+    held = _step(times, brake, False) | ~_step(times, power, True)
     v = np.where(held, 0.0, w0)
     return np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(times))])
 
@@ -133,7 +138,5 @@ def predicted_height(m: mujoco.MjModel, commands: dict, duration: float, z0: flo
     times = times[times <= duration]
     z = np.full(times.shape, float(z0))
     for name, spec in commands.items():
-        if not getattr(spec, "power", True):
-            continue
-        z += lift_per_shaft_radian(m, name) * shaft_angle(times, spec.speed, spec.brake)
+        z += lift_per_shaft_radian(m, name) * shaft_angle(times, spec.speed, spec.brake, getattr(spec, "power", True))
     return times, z

@@ -157,21 +157,45 @@ def load_case_metrics(res, spec: Mapping[str, Any]) -> dict[str, Metric]:
         out["snatch_bound"] = Metric(codes.snatch_bound(v, delta) if v > 0 else 1.0, "-",
                                      "undamped speed-source bound 1 + v / sqrt(g delta)")
     elif kind == "estop":
+        # The stop may be instantaneous (a rigid brake at the command) or not: power off at event_time, the
+        # load accelerating freely during the brake's engagement delay, then decelerating at the brake's
+        # capacity. So the stop is measured from the command (event_time) to the first zero speed, both of
+        # the load (spreader_vz, which the ropes' spring lets run on after the drums stop) and of the drums
+        # (the hoist speed their rotation gives, v_h: what the brake stops); the peak speed and the drums'
+        # mean deceleration from it show the two phases.
         z, vz = res["spreader_z"], res["spreader_vz"]
         sel = t >= te
         ts, vzs, zs, Fs = t[sel], vz[sel], z[sel], F[sel]
+        vhs = hoist_speed(res, crane)[sel]
         out["estop_peak_factor"] = Metric(_mx(Fs) / F0, "-", "peak total rope force after the stop / static")
         out["estop_min_factor"] = Metric(_mn(Fs) / F0, "-", "lowest total rope force after the stop / static")
+        nan = math.nan
+        t_stop = d_stop = v_stop = t_drum = d_drum = v_peak = a_brake = nan
         if ts.size:
             moving = np.sign(vzs[0]) if vzs[0] != 0 else -1.0
             stopped = np.flatnonzero(vzs * moving <= 0)
             i = int(stopped[0]) if stopped.size else len(ts) - 1
             t_stop, d_stop, v_stop = float(ts[i] - te), float(abs(zs[i] - zs[0])), float(vzs[0])
-        else:
-            t_stop = d_stop = v_stop = math.nan
+            way = np.sign(vhs[0]) if vhs[0] != 0 else moving
+            stopped = np.flatnonzero(vhs * way <= 0)
+            j = int(stopped[0]) if stopped.size else len(ts) - 1
+            t_drum = float(ts[j] - te)
+            d_drum = float(abs(np.sum(0.5 * (vhs[1:j + 1] + vhs[:j]) * np.diff(ts[:j + 1]))))
+            k = int(np.argmax(vhs[:j + 1] * way))
+            v_peak = float(abs(vhs[k]))
+            a_brake = v_peak / float(ts[j] - ts[k]) if j > k else nan
         out["stopping_time"] = Metric(t_stop, "s", "from the stop command to the load's first zero speed")
         out["stopping_distance"] = Metric(d_stop, "m", "load travel in that time")
         out["speed_at_stop"] = Metric(v_stop, "m/s", "spreader vertical speed at the stop command")
+        out["drum_stopping_time"] = Metric(t_drum, "s", "from the stop command to the drums' first zero hoist speed "
+                                           "(v_h from their rotation: the brake's stop)")
+        out["drum_stopping_distance"] = Metric(d_drum, "m", "the drums' rope travel over the falls in that time (the "
+                                               "load's, without the ropes' change of stretch)")
+        out["peak_speed_after_stop"] = Metric(v_peak, "m/s", "largest |v_h| from the command to the drums' stop: "
+                                              "above the speed at the command if the load accelerates before the "
+                                              "brake bites (power off, engagement delay)")
+        out["braking_deceleration"] = Metric(a_brake, "m/s^2", "the drums' mean deceleration from that peak to "
+                                             "their stop, at the load (m/s^2 of v_h)")
     elif kind == "release":
         dm = float(dict(res.info.get("parameters", {})).get("release.mass", 0.0))
         tr = float(dict(res.info.get("parameters", {})).get("release.time", te))

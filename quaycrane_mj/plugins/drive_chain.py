@@ -5,9 +5,11 @@ tendons with a spring or damper): e.g. motor 1, pulley 11, its belt and drum 12.
 generalised forces on those dofs held over the step it is a linear system ``dx/dt = A x + B u`` in
 ``x = [q, v, tau]``, ``u = [omega0, f, 1]``, integrated exactly: ``exp(A h)`` and its integral, computed
 once per run (:func:`build_chains`), then one small matrix product per chain and step in the kernels.
-The held forces enter as a Strang splitting (half kick, exact flow, half kick). Brakes are variants of
-the system with the shaft locked; a finite brake holds while the torque needed is below its capacity
-and slips against it otherwise. See the motor module's docstring for how this meets MuJoCo's step.
+The held forces enter as a Strang splitting (half kick, exact flow, half kick). Brakes and power are
+variants of the system: bit k of a chain's variant locks its k-th motor's shaft (a holding brake), bit
+nm + k de-energises that motor (eq. 1's C = 0: no torque from the slip); only the variants the run's brake
+and power schedules can reach are computed. A finite brake holds while the torque needed is below its
+capacity and slips against it otherwise. See the motor module's docstring for how this meets MuJoCo's step.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ DriveState = collections.namedtuple("DriveState", [
     "Phi", "Gam", "Pz", "Pu", "Lz", "Lu",
     "z0", "u", "xend", "var", "fbrake",
     "engaged", "capacity", "stuck", "brake_torque", "xbodies", "scratch", "Kc", "offc", "e0", "energy", "Mh", "act_ids",
+    "powered",
 ])
 
 
@@ -107,12 +110,15 @@ def drive_kernel(t, dt, mp, dp, D, S):
             for j in range(n):
                 e += 0.5 * S.z0[c, i] * S.Kc[c, i, j] * S.z0[c, j]
         S.energy[0] += e
-        # brakes: which shafts are locked (variant bit k), which slip against their capacity
+        # the variant: which shafts are locked (bit k), which motors are de-energised (bit nm + k: C = 0);
+        # brakes: which slip against their capacity
         var = 0
         for k in range(nm):
             if S.engaged[c, k] and S.stuck[c, k]:
                 var |= 1 << k
-        if var:
+            if not S.powered[c, k]:
+                var |= 1 << (nm + k)
+        if var & ((1 << nm) - 1):
             for k in range(nm):
                 if (var >> k) & 1 and math.isfinite(S.capacity[c, k]):
                     hold = _holding(S, c, var, k)
@@ -284,7 +290,11 @@ def build_chains(m: mujoco.MjModel, d: mujoco.MjData, chains, motors):
     nc = len(chains)
     nmax = max(len(c.dofs) for c in chains)
     mmax = max(len(c.motors) for c in chains)
-    Nmax, numax, nvar = 2 * nmax + mmax, nmax + mmax + 1, 2 ** mmax
+    # variants: bits 0..nm-1 lock the motors' shafts, bits nm..2nm-1 de-energise them (only where some motor
+    # is ever de-energised: otherwise the power bits stay 0 and the array as it was)
+    unpowered_bits = bool(np.any(motors.may_unpower))
+    Nmax, numax = 2 * nmax + mmax, nmax + mmax + 1
+    nvar = 2 ** (2 * mmax if unpowered_bits else mmax)
     shape = (nc, nvar)
     Phi, Gam = np.zeros(shape + (Nmax, Nmax)), np.zeros(shape + (Nmax, numax))
     Pz, Pu = np.zeros(shape + (nmax, Nmax)), np.zeros(shape + (nmax, numax))
@@ -329,7 +339,10 @@ def build_chains(m: mujoco.MjModel, d: mujoco.MjData, chains, motors):
         Mc = M[np.ix_(ch.dofs, ch.dofs)]
         pm = [idx[int(motors.motor_dof[k])] for k in ch.motors]
         N, nu = 2 * n + nm, nm + n + 1
-        for var in range(2 ** nm):
+        for var in range(2 ** (2 * nm if unpowered_bits else nm)):
+            unpowered = [(var >> (nm + k)) & 1 for k in range(nm)]
+            if not all(motors.may_unpower[mk] if u else motors.may_power[mk] for u, mk in zip(unpowered, ch.motors)):
+                continue  # a power state its schedule never reaches: not computed (its matrices stay 0)
             locked = [pm[k] for k in range(nm) if (var >> k) & 1]
             free = [i for i in range(n) if i not in locked]
             A, Bu = np.zeros((N, N)), np.zeros((N, nu))
@@ -342,7 +355,7 @@ def build_chains(m: mujoco.MjModel, d: mujoco.MjData, chains, motors):
             Bu[n:2 * n, nm:nm + n] = Mi
             Bu[n:2 * n, nm + n] = Mi @ off
             for k, mk in enumerate(ch.motors):
-                U, C, dd = motors.gear[mk], (motors.C[mk] if motors.powered[mk] else 0.0), motors.d[mk]
+                U, C, dd = motors.gear[mk], (0.0 if unpowered[k] else motors.C[mk]), motors.d[mk]
                 A[n:2 * n, 2 * n + k] = Mi[:, pm[k]] * U
                 A[2 * n + k, n + pm[k]] = -C * U
                 A[2 * n + k, 2 * n + k] = -dd
@@ -406,6 +419,7 @@ def build_chains(m: mujoco.MjModel, d: mujoco.MjData, chains, motors):
         dofs_a, qadr_a, mot_a, motdof_a, act_a, gear_a, Phi, Gam, Pz, Pu, Lz, Lu,
         np.zeros((nc, Nmax)), np.zeros((nc, numax)), np.zeros((nc, Nmax)), np.zeros(nc, np.int64),
         np.zeros((nc, mmax)), np.zeros((nc, mmax), dtype=np.bool_), cap_a, np.ones((nc, mmax), dtype=np.bool_),
-        np.zeros((nc, mmax)), xbodies, np.zeros(m.nv), Kc, offc, e0, np.zeros(1), Mh, actid_a)
+        np.zeros((nc, mmax)), xbodies, np.zeros(m.nv), Kc, offc, e0, np.zeros(1), Mh, actid_a,
+        np.ones((nc, mmax), dtype=np.bool_))
     chain_of = {mk: (c, k) for c, ch in enumerate(chains) for k, mk in enumerate(ch.motors)}
     return state, chain_info, chain_of

@@ -26,6 +26,12 @@ Two integrations (the run option ``drives``):
     ``act`` exactly over the step (``filterexact``, ``actearly``): eq. 1 with ``omega`` held over the
     step, the belts as MuJoCo tendon springs; stable for ``omega dt < 2`` of the motor-pulley loop.
 
+Power (``MotorCommand.power``, a bool or a step function of time) switches a motor's eq. 1 on and off
+at step boundaries (the events below, like the brakes'). A de-energised motor has no field: eq. 1's
+torque state is set to 0 at the switch (why at once: :meth:`AsynchronousMotors.apply_events`) and its C
+to 0, so it gives no torque and its shaft turns freely unless braked; explicit mode sets its
+``ctrl`` gain C/d to 0, exact mode integrates the chain's unpowered variant (C = 0 in its matrix).
+
 Brakes act on the motor's shaft joint. A rigid brake (default) locks the shaft where it is; a brake
 with a finite ``brake_torque`` (N m at the motor shaft) holds while the torque needed stays below
 that, and slips against it otherwise (Coulomb). ``brake_delay`` (s) delays each engagement. In
@@ -49,6 +55,8 @@ from .base import Plugin, RunInputs, register
 from .drive_chain import build_chains, chain_tendons, drive_kernel, drive_post_kernel, find_chains, overrides
 
 DRIVES = ("exact", "explicit")
+
+BRAKE, POWER = 0, 1  # the two kinds of event
 
 MotorState = collections.namedtuple("MotorState", "knots table slope cursor omega0 kv ids override")
 @kernel
@@ -94,18 +102,26 @@ class AsynchronousMotors(Plugin):
                              f"(class 'motor' in quay_crane.xml)")
         parked = MotorCommand(speed=((0.0, 0.0),), brake=True)
         self.commands = cmds = {n: commands.get(n, parked) for n in MOTORS}
-        self.powered = np.array([bool(cmds[n].power) for n in MOTORS])
-        self.kv = np.where(self.powered, self.kv, 0.0)  # a de-energised motor gives no torque
+        # Power: each motor's schedule (MotorCommand.power); which states the run can reach (the exact
+        # drives precompute only those variants of their chains); the state now (set by the events).
+        power = [cmds[n].power_events(n) for n in MOTORS]
+        self.may_power = np.array([t[0][0] > 0 or any(on for _, on in t) for t in power])
+        self.may_unpower = np.array([any(not on for _, on in t) for t in power])
+        self.powered = np.ones(len(MOTORS), dtype=bool)
+        self.kv0 = self.kv.copy()
+        self.kv = self.kv0.copy()  # eq. 1's C/d, 0 while de-energised (the explicit kernel reads it in place)
         self.table = tab = InputTable([cmds[n].speed_series(n) for n in MOTORS])
         self.motor_dof = np.array([m.jnt_dofadr[m.actuator_trnid[a, 0]] for a in self.ids], dtype=np.int64)
         self.capacity = np.array([math.inf if cmds[n].brake_torque is None else float(cmds[n].brake_torque)
                                   for n in MOTORS])
-        # Brake events, sorted by time: (t, motor index, engaged).
+        # Brake and power events, sorted by time: (t, motor index, engaged / powered, BRAKE or POWER).
         events = []
         self.eq_ids = np.array([m.equality(BRAKES[n]).id for n in MOTORS], dtype=np.int64)
         for k, n in enumerate(MOTORS):
             for t, on in cmds[n].brake_events(n):
-                events.append((t + (cmds[n].brake_delay if on and t > 0 else 0.0), k, on))
+                events.append((t + (cmds[n].brake_delay if on and t > 0 else 0.0), k, on, BRAKE))
+            for t, on in power[k]:
+                events.append((t, k, on, POWER))
         self.events = sorted(events, key=lambda e: (e[0], e[1]))
         self._k = 0
         self.brake_on = np.zeros(len(MOTORS), dtype=bool)
@@ -150,7 +166,9 @@ class AsynchronousMotors(Plugin):
         """Start the motors at the statics' holding torques (N m; 0 without ``init``) and apply the
         t <= 0 brake states."""
         torque = getattr(init, "motor_torque", None)
-        data.act[self.act_adr] = 0.0 if torque is None else np.where(self.powered, torque, 0.0)
+        data.act[self.act_adr] = 0.0 if torque is None else torque  # a motor unpowered at t = 0: set to 0 below
+        self.powered[:] = True
+        self.kv[:] = self.kv0
         self.table.rewind()
         self.table.evaluate(0.0)
         self.override[:] = np.nan
@@ -161,6 +179,7 @@ class AsynchronousMotors(Plugin):
             S.engaged[:] = False
             S.stuck[:] = True
             S.brake_torque[:] = 0.0
+            S.powered[:] = True
             data.eq_active[self.eq_ids] = 0  # the chains hold their brakes themselves
         else:
             finite = np.isfinite(self.capacity)
@@ -169,12 +188,30 @@ class AsynchronousMotors(Plugin):
         self.apply_events(model, data, data.time)
 
     def apply_events(self, model: mujoco.MjModel, data: mujoco.MjData, t: float) -> None:
-        """Engage or release the brakes whose events are due by time ``t`` (s); called between steps.
+        """Engage or release the brakes and switch the motors' power as their events fall due by time ``t``
+        (s); called between steps.
 
-        An engaged brake locks its shaft where it is (rigid) or starts to grip it (finite torque)."""
+        An engaged brake locks its shaft where it is (rigid) or starts to grip it (finite torque). A motor
+        switched off loses its torque at once: eq. 1's torque state (``act``) is set to 0 and its C to 0
+        (explicit: ``ctrl`` = 0; exact: the chain's unpowered variant), so the shaft is free unless braked.
+        At once, not with eq. 1's time constant 1/d: opening the contactor (or the inverter's safe torque
+        off) interrupts the stator current within a few milliseconds (the arc quenches at the next current
+        zero, <= 10 ms at 50 Hz; an inverter stops gating within microseconds), and without stator current
+        there is no air-gap torque, whatever flux the rotor still carries. 1/d, the rotor's transient time
+        constant under supply (0.095 s on the STS crane), is not the time constant of that decay; a step
+        boundary is (1e-3 s there). Switched on again, eq. 1 builds the torque up from 0 with 1/d."""
         while self._k < len(self.events) and self.events[self._k][0] <= t:
-            _, k, on = self.events[self._k]
+            _, k, on, kind = self.events[self._k]
             self._k += 1
+            if kind == POWER:
+                self.powered[k] = on
+                self.kv[k] = self.kv0[k] if on else 0.0
+                if not on:
+                    data.act[self.act_adr[k]] = 0.0
+                if self.drives == "exact":
+                    c, i = self._chain_of[k]
+                    self.state.powered[c, i] = on
+                continue
             was = self.brake_on[k]
             self.brake_on[k] = on
             if self.drives == "exact":
@@ -209,11 +246,11 @@ class AsynchronousMotors(Plugin):
     def set_brake(self, model: mujoco.MjModel, data: mujoco.MjData, motor: str, engaged: bool) -> None:
         """Engage or release ``motor``'s brake now (between steps), as a scenario event would."""
         k = MOTORS.index(motor)
-        self.events.insert(self._k, (data.time, k, bool(engaged)))
+        self.events.insert(self._k, (data.time, k, bool(engaged), BRAKE))
         self.apply_events(model, data, data.time)
 
     def stop_steps(self, dt: float, nsteps: int):
-        """The steps at which brake events fall due (the first step with t >= event time)."""
+        """The steps at which brake and power events fall due (the first step with t >= event time)."""
         return sorted({max(0, math.ceil(t / dt - 1e-9)) for t, *_ in self.events})
 
     def on_stop(self, model, data, i):
@@ -228,7 +265,7 @@ class AsynchronousMotors(Plugin):
         for i, a in enumerate(self.ids):
             row = np.zeros(model.nv)
             row[self.motor_dof[i]] = self.gear[i]
-            out.append((self.C[i] if self.powered[i] else 0.0, row,
+            out.append((self.C[i] if self.may_power[i] else 0.0, row,
                         f"{self.names[i]} (U^2 C = {self.gear[i] ** 2 * self.C[i]:.4g} N m/rad)"))
         return out
 

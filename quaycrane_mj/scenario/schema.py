@@ -76,15 +76,40 @@ class ShaperSpec(_Strict):
     damping: float = Field(0.0, ge=0, lt=1, examples=[0.01], description="damping ratio of the mode (-)")
 
 
+def _step_function(v, rows: str, what: str):
+    """A bool, or a step function ``[[t, 0 or 1], ...]`` (times finite, >= 0, strictly increasing) as
+    float rows: the form of ``motors.NAME.brake`` and ``motors.NAME.power``."""
+    if isinstance(v, bool):
+        return v
+    ok = isinstance(v, list) and v and all(
+        isinstance(r, list) and len(r) == 2 and all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                                                    for x in r) for r in v)
+    if not ok:
+        raise ValueError("expected true, false or a list of [t, 0 or 1] rows")
+    try:
+        rows_ = [[float(t), float(x)] for t, x in v]
+    except OverflowError:  # a 400-digit integer: no float64 holds it
+        raise ValueError("a number too large for float64 (beyond 1.8e308)") from None
+    if any(x not in (0.0, 1.0) for _, x in rows_):
+        raise ValueError(f"each {what} row is {rows}")
+    if any(not math.isfinite(t) for t, _ in rows_):
+        raise ValueError(f"{what} times must be finite")
+    _check_times(rows_, "[t, 0 or 1] rows")
+    return rows_
+
+
 class MotorSpec(_Strict):
-    """One motor's command (MotorCommand): a speed profile and a holding brake."""
+    """One motor's command (MotorCommand): a speed profile, a holding brake and its power."""
 
     speed: list[TimeValue] = Field([[0.0, 0.0]], min_length=1, examples=[[[0.0, 0.0], [0.5, 157.08]]],
                                    description="[[t (s), w0 (rad/s)], ...]: synchronous speed, piecewise linear")
     brake: Any = Field(False, examples=[[[0.0, 0.0], [4.0, 1.0]]],
                        description="true/false for the whole run, or [[t (s), 0 or 1], ...] (a step function)")
-    power: bool = Field(True, examples=[False],
-                        description="false: the motor is de-energised (no torque; speed ignored)")
+    power: Any = Field(True, examples=[False],
+                       description="true/false for the whole run, or [[t (s), 0 or 1], ...] (a step function: 1 "
+                       "powered, 0 de-energised, e.g. an emergency stop [[0.0, 1], [8.0, 0]]); de-energised: no "
+                       "field, no torque (eq. 1's torque set to 0 at the switch), the shaft free unless braked, "
+                       "speed ignored")
     shaper: ShaperSpec | None = Field(None, examples=[{"type": "zv"}],
                                       description="shape this motor's speed command (its moves' or its speed table)")
     brake_torque: float | None = Field(None, gt=0, allow_inf_nan=False, examples=[0.004],
@@ -102,28 +127,18 @@ class MotorSpec(_Strict):
     @field_validator("brake", mode="before")
     @classmethod
     def _brake(cls, v):
-        if isinstance(v, bool):
-            return v
-        ok = isinstance(v, list) and v and all(
-            isinstance(r, list) and len(r) == 2 and all(isinstance(x, (int, float)) and not isinstance(x, bool)
-                                                        for x in r) for r in v)
-        if not ok:
-            raise ValueError("expected true, false or a list of [t, 0 or 1] rows")
-        try:
-            rows = [[float(t), float(x)] for t, x in v]
-        except OverflowError:  # a 400-digit integer: no float64 holds it
-            raise ValueError("a number too large for float64 (beyond 1.8e308)") from None
-        if any(x not in (0.0, 1.0) for _, x in rows):
-            raise ValueError("each brake row is [t, 0] (released) or [t, 1] (engaged)")
-        if any(not math.isfinite(t) for t, _ in rows):
-            raise ValueError("brake times must be finite")
-        _check_times(rows, "[t, 0 or 1] rows")
-        return rows
+        return _step_function(v, "[t, 0] (released) or [t, 1] (engaged)", "brake")
+
+    @field_validator("power", mode="before")
+    @classmethod
+    def _power(cls, v):
+        return _step_function(v, "[t, 0] (de-energised) or [t, 1] (powered)", "power")
 
     def command(self) -> MotorCommand:
         """The :class:`~quaycrane_mj.commands.MotorCommand` this spec describes."""
         brake = self.brake if isinstance(self.brake, bool) else tuple((t, x) for t, x in self.brake)
-        return MotorCommand(speed=tuple((t, w) for t, w in self.speed), brake=brake, power=self.power,
+        power = self.power if isinstance(self.power, bool) else tuple((t, x) for t, x in self.power)
+        return MotorCommand(speed=tuple((t, w) for t, w in self.speed), brake=brake, power=power,
                             brake_torque=self.brake_torque, brake_delay=self.brake_delay)
 
 
