@@ -31,14 +31,65 @@ BEGIN, END = "<!-- sts-loadcases:begin -->", "<!-- sts-loadcases:end -->"
 G = 9.81
 
 
-def run(name: str):
+TAU_N = 4486.0  # N m, the hoist motors' rated torque (README: 700 kW / 156.03 rad/s)
+
+
+def run(name: str, brake_torque: float | None = None):
+    """The shipped scenario ``name`` (its hoist brakes' torque replaced by ``brake_torque``, N m, if given)."""
+    import dataclasses
+
     checked = load_scenario(ROOT / "scripts" / f"{name}.yaml")
     kw = checked.scenario.simulate_kwargs()
     kw["timestep"] = checked.timestep
+    if brake_torque is not None:
+        kw["motors"] = {n: dataclasses.replace(c, brake_torque=brake_torque) if n.startswith("motor_hoist") else c
+                        for n, c in kw["motors"].items()}
     t0 = time.perf_counter()
     res = qc.simulate(checked.model_path, **kw)
     wall = time.perf_counter() - t0
     return res, load_case_metrics(res, checked.scenario.load_case.model_dump()), wall
+
+
+def estop_closed_form(res, name: str, brake_torque: float | None = None, te: float = 8.0) -> dict[str, float]:
+    """The e-stop of a lowering load with rigid ropes, from the model's own numbers: speed v0 (the drums'
+    v_h at te); free fall a1 = (W - F_fr) / m_eff during the delay t_d (no drive torque), v1 = v0 + a1 t_d;
+    then both brakes slipping at tau_b: a2 = (2 U tau_b k_d + F_fr - W) / m_eff to rest. m_eff = m + 2 J_d
+    k_d^2 + 4 J_s k_s^2 with k_d = 2 / r_d, k_s = 1 / r_s (rad per m of descent: two falls a rope, two ropes a
+    drum), J the mass matrix's diagonal (the drum's armature is the motor's rotor through U^2); F_fr the
+    bearings' Coulomb friction at the load. ``bound``: the undamped two-mass peak rope force factor: the power
+    off and the brake's bite are steps of W and F_b on the drums' side, each ringing the rope-drum mode by
+    (step) m / m_eff about the rigid-body force m (g + a2): 1 + a2/g + (W + F_b) m / (m_eff W)."""
+    import mujoco
+
+    from quaycrane_mj.loadcases import hoist_speed
+    from quaycrane_mj.model import load
+
+    checked = load_scenario(ROOT / "scripts" / f"{name}.yaml")
+    cmd = checked.scenario.motors["motor_hoist_left"]
+    tau_b, td = float(brake_torque or cmd.brake_torque), float(cmd.brake_delay)
+    mm = load(checked.model_path).model
+    d = mujoco.MjData(mm)
+    mujoco.mj_forward(mm, d)
+    M = np.zeros((mm.nv, mm.nv))
+    mujoco.mj_fullM(mm, d, M)
+
+    def dof(j):
+        return int(mm.jnt_dofadr[mm.joint(j).id])
+
+    r_d, r_s = (float(mm.geom_size[mm.geom(g).id, 0]) for g in ("drum_left", "sheave_front_21"))
+    k_d, k_s = 2.0 / r_d, 1.0 / r_s
+    U = float(mm.actuator_gear[mm.actuator("motor_hoist_left").id, 0])
+    mass = float(res.info["payload_mass"])
+    m_eff = mass + 2 * M[dof("drum_left"), dof("drum_left")] * k_d ** 2 + 4 * M[dof("sheave_front_21"),
+                                                                                 dof("sheave_front_21")] * k_s ** 2
+    F_fr = 2 * mm.dof_frictionloss[dof("drum_left")] * k_d + 4 * mm.dof_frictionloss[dof("sheave_front_21")] * k_s
+    W, F_b = mass * G, 2 * U * tau_b * k_d
+    v0 = -float(hoist_speed(res)[np.searchsorted(res.time, te)])
+    a1, a2 = (W - F_fr) / m_eff, (F_b + F_fr - W) / m_eff
+    v1 = v0 + a1 * td
+    return dict(tau_b=tau_b, delay=td, v0=v0, a1=a1, a2=a2, v1=v1, time=td + v1 / a2,
+                distance=v0 * td + 0.5 * a1 * td ** 2 + v1 ** 2 / (2 * a2),
+                bound=1 + a2 / G + (W + F_b) * mass / (m_eff * W))
 
 
 def rows() -> tuple[list[tuple[str, ...]], dict[str, float]]:
@@ -80,10 +131,34 @@ def rows() -> tuple[list[tuple[str, ...]], dict[str, float]]:
     d0 = characteristic_deflection(res)
     k_wheels_sag = 0.05  # m, the girder's share (README): not proportional to the rope length
     delta = (d0 - k_wheels_sag) * Le / L0 + k_wheels_sag
-    row("emergency stop, lowering (rigid brake)", "peak rope force / static", m["estop_peak_factor"].value,
+    rigid = "emergency stop, lowering (power off, rigid brake)"
+    row(rigid, "peak rope force / static", m["estop_peak_factor"].value,
         codes.snatch_bound(v, delta), note="vs the undamped stop 1 + v / sqrt(g delta)")
-    row("emergency stop, lowering (rigid brake)", "stopping time (s) / distance (m)", m["stopping_time"].value,
-        float("nan"), note=f"{m['stopping_distance'].value:.3f} m")
+    row(rigid, "load's stopping time (s) / distance (m)", m["stopping_time"].value,
+        float("nan"), note=f"{m['stopping_distance'].value:.3f} m; the drums stop "
+                           + (f"in {m['drum_stopping_time'].value * 1e3:.0f} ms" if m["drum_stopping_time"].value
+                              >= res.time[1] - res.time[0] else "at the command (within one sample)"))
+
+    for tau_n_factor in (2.0, 1.6):
+        name = "sts_emergency_stop_finite_brake"
+        override = None if tau_n_factor == 2.0 else tau_n_factor * TAU_N
+        res, m, walls[f"{name} ({tau_n_factor}x)"] = run(name, brake_torque=override)
+        c = estop_closed_form(res, name, brake_torque=override)
+        case = (f"emergency stop, lowering (power off, brake {c['tau_b']:.0f} N m = {tau_n_factor:.1f} tau_n "
+                f"after {c['delay']:.1f} s)")
+        row(case, "drums' stopping distance (m)", m["drum_stopping_distance"].value, c["distance"],
+            note="closed form v0 t_d + a1 t_d^2/2 + v1^2/(2 a2)")
+        row(case, "drums' stopping time (s)", m["drum_stopping_time"].value, c["time"], note="t_d + v1 / a2")
+        if tau_n_factor == 2.0:
+            row(case, "peak lowering speed (m/s)", m["peak_speed_after_stop"].value, c["v1"],
+                note=f"v1 = v0 + a1 t_d: v0 = {c['v0']:.3f}, free fall a1 = {c['a1']:.3f} m/s^2")
+            row(case, "braking deceleration (m/s^2)", m["braking_deceleration"].value, c["a2"],
+                note="a2 = (2 U tau_b k_d + F_fr - W) / m_eff")
+            row(case, "load's stopping distance (m)", m["stopping_distance"].value, c["distance"],
+                note=f"in {m['stopping_time'].value:.3f} s")
+        row(case, "peak rope force / static", m["estop_peak_factor"].value, 1 + c["a2"] / G,
+            note=f"rigid-body 1 + a2/g; undamped two-mass bound {c['bound']:.2f}; lowest "
+                 f"{m['estop_min_factor'].value:.2f}")
 
     if (ROOT / "scripts" / "sts_partial_release.yaml").exists():
         _, m, walls["sts_partial_release"] = run("sts_partial_release")

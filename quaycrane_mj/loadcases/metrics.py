@@ -177,18 +177,25 @@ def load_case_metrics(res, spec: Mapping[str, Any]) -> dict[str, Metric]:
             i = int(stopped[0]) if stopped.size else len(ts) - 1
             t_stop, d_stop, v_stop = float(ts[i] - te), float(abs(zs[i] - zs[0])), float(vzs[0])
             way = np.sign(vhs[0]) if vhs[0] != 0 else moving
-            stopped = np.flatnonzero(vhs * way <= 0)
+            # the drums count as stopped below 0.1 % of their peak speed: drives: explicit holds them with
+            # MuJoCo's soft constraints (joint equality, frictionloss), which creep at ~0.01 % of it
+            u = vhs * way
+            thr = 1e-3 * float(np.max(u))
+            stopped = np.flatnonzero(u <= thr)
             j = int(stopped[0]) if stopped.size else len(ts) - 1
-            t_drum = float(ts[j] - te)
+            t_j = float(ts[j])
+            if 0 < j and u[j - 1] > thr >= u[j]:  # between samples: where v_h crosses the threshold
+                t_j = float(ts[j - 1] + (ts[j] - ts[j - 1]) * (u[j - 1] - thr) / (u[j - 1] - u[j]))
+            t_drum = t_j - te
             d_drum = float(abs(np.sum(0.5 * (vhs[1:j + 1] + vhs[:j]) * np.diff(ts[:j + 1]))))
             k = int(np.argmax(vhs[:j + 1] * way))
             v_peak = float(abs(vhs[k]))
-            a_brake = v_peak / float(ts[j] - ts[k]) if j > k else nan
+            a_brake = (v_peak - thr) / (t_j - float(ts[k])) if j > k else nan
         out["stopping_time"] = Metric(t_stop, "s", "from the stop command to the load's first zero speed")
         out["stopping_distance"] = Metric(d_stop, "m", "load travel in that time")
         out["speed_at_stop"] = Metric(v_stop, "m/s", "spreader vertical speed at the stop command")
-        out["drum_stopping_time"] = Metric(t_drum, "s", "from the stop command to the drums' first zero hoist speed "
-                                           "(v_h from their rotation: the brake's stop)")
+        out["drum_stopping_time"] = Metric(t_drum, "s", "from the stop command until the drums' hoist speed (v_h "
+                                           "from their rotation: what the brake stops) is below 0.1 % of its peak")
         out["drum_stopping_distance"] = Metric(d_drum, "m", "the drums' rope travel over the falls in that time (the "
                                                "load's, without the ropes' change of stretch)")
         out["peak_speed_after_stop"] = Metric(v_peak, "m/s", "largest |v_h| from the command to the drums' stop: "

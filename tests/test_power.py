@@ -1,0 +1,177 @@
+"""Switching a motor's power during a run (``motors.NAME.power`` as a step function; issue 10's emergency stop),
+against closed forms from the STS crane's own inertias: a de-energised motor's shaft is free (it keeps its
+speed; under a load torque it accelerates at tau/J); a held load falls when the power goes (the drum-rope
+system's free fall); the e-stop with a delayed finite brake stops at the brake's capacity over the closed-
+form distance; the explicit and exact drive integrations agree on it."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+import quaycrane_mj as qc
+from quaycrane_mj.loadcases import hoist_speed, load_case_metrics
+from quaycrane_mj.model import CABLES, load
+from quaycrane_mj.scenario import load_scenario
+
+from .conftest import ROOT
+
+STS = ROOT / "mjcf" / "sts_65t" / "scene.xml"
+G = 9.81
+DRIVES = [{"drives": "exact"}, {"drives": "explicit"}]  # the MJCF's step, 1e-3 s: both are stable there
+IDS = ["exact", "explicit"]
+HOISTS = ("motor_hoist_left", "motor_hoist_right")
+
+
+def _both(cmd):
+    return {n: cmd for n in HOISTS}
+
+
+class Fall:
+    """The STS crane's drum-rope-load system in load coordinates (per m of descent), rigid ropes, from the
+    model: each drum turns 2 / r_d per m (two falls per rope, two ropes per drum), each of the four headblock
+    sheaves 1 / r_s; inertias are the mass matrix's diagonal (body inertia about the axle + armature, the
+    motor's rotor through U^2); Coulomb friction is each joint's frictionloss (the friction plugin's)."""
+
+    def __init__(self, payload_mass: float):
+        m = load(STS).model
+        d = mujoco.MjData(m)
+        mujoco.mj_forward(m, d)
+        M = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, M)
+
+        def dof(j):
+            return int(m.jnt_dofadr[m.joint(j).id])
+
+        self.M, self.dof = M, dof
+
+        self.r_d, r_s = float(m.geom_size[m.geom("drum_left").id, 0]), float(m.geom_size[m.geom("sheave_front_21").id, 0])
+        self.J_d, J_s = M[dof("drum_left"), dof("drum_left")], M[dof("sheave_front_21"), dof("sheave_front_21")]
+        self.fr_d = float(m.dof_frictionloss[dof("drum_left")])
+        fr_s = float(m.dof_frictionloss[dof("sheave_front_21")])
+        self.U = float(m.actuator_gear[m.actuator("motor_hoist_left").id, 0])
+        k_d, k_s = 2.0 / self.r_d, 1.0 / r_s  # rad per m of descent
+        self.k_d = k_d
+        self.mass = payload_mass
+        self.m_eff = payload_mass + 2 * self.J_d * k_d ** 2 + 4 * J_s * k_s ** 2  # kg
+        self.W = payload_mass * G
+        self.F_fr = 2 * self.fr_d * k_d + 4 * fr_s * k_s  # N at the load
+
+    def free_fall(self) -> float:
+        """Downward acceleration (m/s^2) with no drive torque and no brake."""
+        return (self.W - self.F_fr) / self.m_eff
+
+    def braking(self, tau_b: float) -> float:
+        """Deceleration (m/s^2) of a descent with both brakes slipping at tau_b (N m at the motor shafts)."""
+        return (2 * self.U * tau_b * self.k_d + self.F_fr - self.W) / self.m_eff
+
+
+@pytest.mark.parametrize("integ", DRIVES, ids=IDS)
+def test_a_de_energised_motor_with_no_load_keeps_its_speed(integ):
+    """The container rests on the deck and the ropes are slack (paid out at -60 rad/s): at 1.0 s the power
+    goes and the speed command ramps to 0 (ignored: no field). The drum runs on, slowed only by its bearing
+    friction: dw = fr / J (t - t0), 1.8e-3 rad/s over 0.6 s of a 2.07 rad/s drum speed."""
+    cmd = qc.MotorCommand(speed=[[0.0, 0.0], [0.5, -60.0], [1.0, -60.0], [1.5, 0.0]], power=[[0.0, 1], [1.0, 0]])
+    res = qc.simulate(STS, duration=1.6, spreader_height=6.591, record_rate=1000, motors=_both(cmd), **integ)
+    t, w = res.time, res["drum_left_speed"]
+    after = t >= 1.0
+    assert sum(res[f"{c}_tension"][after].max() for c in CABLES) == 0.0  # slack: no load torque on the drums
+    assert np.abs(res["motor_hoist_left_torque"][after]).max() == 0.0
+    f = Fall(res.info["payload_mass"])
+    w0 = w[after][0]
+    assert w0 == pytest.approx(-60.0 / f.U, rel=0.02)  # it was running at the command (less the slip)
+    closed = w0 + f.fr_d / f.J_d * (t[after] - 1.0)  # friction opposes the (negative) speed
+    if integ["drives"] == "exact":  # the chain's own flow: to rounding
+        assert np.abs(w[after] - closed).max() < 1e-9
+    else:
+        # explicit: what is free is the drum dof's generalised momentum M_dd w + M_dp q_pitch' (the drum turns
+        # on the trolley, whose pitching after the set-down reaches it through the mass matrix's 2500 kg m^2
+        # coupling: 7e-4 rad/s of w here); the exact chain's held forces leave that inertial coupling out
+        c = f.M[f.dof("drum_left"), f.dof("trolley_pitch")] / f.J_d
+        pitch_rate = np.gradient(res["trolley_pitch"], t)
+        free = w + c * pitch_rate
+        assert np.abs(free[after] - (closed + c * pitch_rate[after][0])).max() < 2e-5
+    assert abs(w[-1]) > 0.99 * abs(w0)  # still turning at 99 % of its speed: the command's ramp to 0 did not act
+
+
+@pytest.mark.parametrize("integ", DRIVES, ids=IDS)
+def test_power_off_holding_the_load_lets_it_fall(integ):
+    """The rated load held at 30 m by the powered motors (speed 0, brakes released); power off at 0.5 s.
+    The first steps: the ropes still carry the static load, so the drum accelerates at (T r - fr) / J_d
+    (its two ropes' tension T). Then the drum-rope-load system falls at (W - F_fr) / m_eff (a quadratic fit
+    of the drum's angle over 3 s, which averages the ropes' ringing out). With a rigid brake engaged at the
+    same instant the drum stays still."""
+    cmd = qc.MotorCommand(speed=[[0.0, 0.0]], power=[[0.0, 1], [0.5, 0]])
+    res = qc.simulate(STS, duration=3.5, spreader_height=30.0, record_rate=1000, motors=_both(cmd), **integ)
+    f = Fall(res.info["payload_mass"])
+    t, w = res.time, res["drum_left_speed"]
+    i = int(np.searchsorted(t, 0.5))
+    T = res["cable_front_5_tension"] + res["cable_back_5_tension"]  # the two ropes off drum_left
+    a0 = (w[i + 5] - w[i]) / (t[i + 5] - t[i])
+    a0_closed = -(np.mean(T[i:i + 6]) * f.r_d - f.fr_d) / f.J_d  # lowering: negative drum speed
+    assert a0 == pytest.approx(a0_closed, rel=5e-3)
+    s = t >= 0.5
+    angle = np.concatenate([[0.0], np.cumsum(0.5 * (w[s][1:] + w[s][:-1]) * np.diff(t[s]))])
+    a_drum = 2 * np.polyfit(t[s], angle, 2)[0]
+    a_load = -a_drum / f.k_d
+    assert a_load == pytest.approx(f.free_fall(), rel=1e-2)  # 1.19 m/s^2, 12 % of g: the rotors' inertia
+    assert res["spreader_vz"][-1] < -3.0  # 3 s of it: 3.6 m/s and growing
+
+    braked = qc.MotorCommand(speed=[[0.0, 0.0]], power=[[0.0, 1], [0.5, 0]], brake=[[0.0, 0], [0.5, 1]])
+    rb = qc.simulate(STS, duration=1.5, spreader_height=30.0, record_rate=1000, motors=_both(braked), **integ)
+    # explicit: the rigid brake is MuJoCo's soft joint equality (time constant two steps): it creeps ~1e-4 rad/s
+    assert np.abs(rb["drum_left_speed"][rb.time > 0.55]).max() < 1e-3
+
+
+def _estop(drives="exact", **override):
+    checked = load_scenario(ROOT / "scripts" / "sts_emergency_stop_finite_brake.yaml")
+    kw = checked.scenario.simulate_kwargs()
+    kw.update(timestep=checked.timestep, drives=drives, **override)
+    res = qc.simulate(checked.model_path, **kw)
+    return res, load_case_metrics(res, checked.scenario.load_case.model_dump()), kw
+
+
+def _closed_form_stop(res, kw, te=8.0):
+    """v0 at the command (the drums' v_h), free fall over the delay, then the brakes' deceleration to 0."""
+    cmd = kw["motors"]["motor_hoist_left"]
+    f = Fall(res.info["payload_mass"])
+    v0 = -float(hoist_speed(res)[np.searchsorted(res.time, te)])
+    td, a1, a2 = cmd.brake_delay, f.free_fall(), f.braking(cmd.brake_torque)
+    v1 = v0 + a1 * td
+    return dict(v0=v0, v1=v1, a1=a1, a2=a2, time=td + v1 / a2, distance=v0 * td + 0.5 * a1 * td ** 2 + v1 ** 2 / (2 * a2))
+
+
+def test_e_stop_with_a_delayed_finite_brake_stops_over_the_closed_form_distance():
+    """sts_emergency_stop_finite_brake.yaml (lowering 1.52 m/s, power off at 8 s, 2x rated-torque brakes
+    0.2 s later): the drums' stop against v0 t_d + a1 t_d^2 / 2 + v1^2 / (2 a2), with a1 the free fall,
+    v1 = v0 + a1 t_d and a2 the brakes' (2 U tau_b k_d + F_fr - W) / m_eff. The model's ropes ring about the
+    rigid-rope motion (the drum first accelerates at T r / J_d, 15 % above the rigid a1, before the ropes
+    unload): the peak speed is 0.7 % above v1 and the mean deceleration 0.8 % above a2; 2 % each."""
+    res, m, kw = _estop()
+    c = _closed_form_stop(res, kw)
+    assert c["v0"] == pytest.approx(1.5, rel=0.02)  # 90 m/min
+    assert m["peak_speed_after_stop"].value == pytest.approx(c["v1"], rel=0.02)
+    assert m["peak_speed_after_stop"].value > c["v0"] + 0.5 * c["a1"] * 0.2  # it did speed up in the delay
+    assert m["braking_deceleration"].value == pytest.approx(c["a2"], rel=0.02)
+    assert m["drum_stopping_distance"].value == pytest.approx(c["distance"], rel=0.02)
+    assert m["drum_stopping_time"].value == pytest.approx(c["time"], rel=0.02)
+    # the load runs on a little after the drums (the ropes' spring): later, farther, but within 5 %
+    assert m["drum_stopping_time"].value <= m["stopping_time"].value <= 1.05 * c["time"]
+    assert m["stopping_distance"].value == pytest.approx(c["distance"], rel=0.05)
+    # held afterwards: a brake above the load's torque
+    assert np.abs(res["drum_left_speed"][res.time > 8.0 + c["time"] + 0.1]).max() < 1e-6
+    assert np.abs(res["motor_hoist_left_torque"][res.time > 8.0]).max() == 0.0
+
+
+def test_e_stop_drives_explicit_and_exact_agree():
+    """The same e-stop with drives: explicit at the MJCF's 1e-3 s: the stop's time and distance within 0.5 %,
+    the rope force factors within 1 % (the explicit path's finite brake is MuJoCo's frictionloss constraint,
+    the exact one the chain's slipping variant: the same Coulomb law)."""
+    _, a, _ = _estop("exact")
+    _, b, _ = _estop("explicit")
+    for k in ("drum_stopping_time", "drum_stopping_distance", "stopping_time", "stopping_distance",
+              "peak_speed_after_stop"):
+        assert b[k].value == pytest.approx(a[k].value, rel=5e-3), k
+    for k in ("estop_peak_factor", "estop_min_factor", "braking_deceleration"):
+        assert b[k].value == pytest.approx(a[k].value, rel=1e-2), k
