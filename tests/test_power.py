@@ -6,6 +6,8 @@ form distance; the explicit and exact drive integrations agree on it."""
 
 from __future__ import annotations
 
+import copy
+
 import mujoco
 import numpy as np
 import pytest
@@ -175,3 +177,64 @@ def test_e_stop_drives_explicit_and_exact_agree():
         assert b[k].value == pytest.approx(a[k].value, rel=5e-3), k
     for k in ("estop_peak_factor", "estop_min_factor", "braking_deceleration"):
         assert b[k].value == pytest.approx(a[k].value, rel=1e-2), k
+
+
+def test_power_false_is_a_schedule_off_from_the_start():
+    """power: false keeps its meaning: the same run, bit for bit, as the schedule [[0.0, 0]], no torque throughout
+    (the de-energised right hoist lets its drum unwind); and [[0.0, 1]] is the default power: true."""
+    from .conftest import SCENE
+
+    def run(power, right=None):
+        motors = {"motor_hoist_left": qc.MotorCommand(speed=[(0.0, 157.08)], power=power),
+                  "motor_hoist_right": qc.MotorCommand(power=power if right is None else right, brake=False)}
+        return qc.simulate(SCENE, duration=0.02, timestep=1e-4, record_rate=1000, motors=motors)
+
+    a, b = run(False), run([[0.0, 0]])
+    for n in a.names:
+        assert np.array_equal(a[n], b[n]), n
+    assert np.abs(a["motor_hoist_left_torque"]).max() == 0.0
+    assert a["pulley_11_speed"][-1] < -1.0  # the load unwinds it
+    c, d = run(True, right=False), run([[0.0, 1]], right=False)
+    for n in c.names:
+        assert np.array_equal(c[n], d[n]), n
+    assert np.mean(c["motor_hoist_left_speed"][c.time > 0.01]) > 100.0  # powered: running up (ringing) to 157
+
+
+def test_exact_drives_compute_only_the_power_variants_the_run_reaches():
+    """Variant bits of a chain: k locks motor k's shaft, nm + k de-energises it (C = 0). Always powered: the
+    array is the brakes' 2^nm variants as before; a power schedule adds its chain's unpowered variants,
+    those alone (the others stay zero: never reached); an unpowered variant's torque row has no C."""
+    import dataclasses
+
+    from quaycrane_mj.simulate import prepare
+
+    from .conftest import SCENE
+
+    def state(motors):
+        crane = load(SCENE)
+        crane = dataclasses.replace(crane, model=copy.copy(crane.model))
+        crane.model.opt.timestep = 1e-4
+        run = prepare(crane, motors=motors, drives="exact")
+        run.reset()
+        return run.by_name["motor"]
+
+    on = state({"motor_hoist_left": qc.MotorCommand(speed=[(0.0, 157.08)])})
+    nm = int(on.state.nmot.max())
+    assert on.state.Phi.shape[1] == 2 ** nm
+    off = state({"motor_hoist_left": qc.MotorCommand(speed=[(0.0, 157.08)], power=[[0.0, 1], [0.01, 0]])})
+    S = off.state
+    assert S.Phi.shape[1] == 4 ** nm
+    c, k = off._chain_of[0]
+    n = int(S.ndof[c])
+    others = [cc for cc in range(S.nc) if cc != c]
+    for var in range(S.Phi.shape[1]):
+        unpowered = var >> int(S.nmot[c])
+        assert S.Phi[c, var].any() == (var < 4 ** int(S.nmot[c])), var  # the switched chain: every variant
+        for cc in others:  # never switched: only the powered ones
+            assert S.Phi[cc, var].any() == (var < 2 ** int(S.nmot[cc])), (cc, var)
+        if var < 4 ** int(S.nmot[c]) and unpowered:
+            powered = var & ((1 << int(S.nmot[c])) - 1)
+            # the torque's row: eq. 1 without C decays as exp(-d h) and does not see the shaft's speed
+            row, row_on = S.Phi[c, var, 2 * n + k], S.Phi[c, powered, 2 * n + k]
+            assert row[2 * n + k] == pytest.approx(np.exp(-off.d[0] * 1e-4), rel=1e-12)
+            assert np.abs(row[:2 * n]).max() == 0.0 and np.abs(row_on[:2 * n]).max() > 0.0
