@@ -26,10 +26,14 @@ def test_motor_transient_about_0_2_s(metrics):
     assert 0.10 <= metrics["motor_settling_time"] <= 0.30
 
 
-@pytest.mark.xfail(strict=True, reason=BOUNCE)
-def test_motor_pulley_transient_about_1_s(metrics):
-    """Paper: "the motor's pulley's transient lasts longer, about 1.0 s" (the belt-driven drum)."""
-    assert 0.5 <= metrics["drum_settling_time"] <= 1.5
+def test_motor_pulley_transient_is_the_bounce_not_the_papers_1_s(metrics):
+    """Paper: "the motor's pulley's transient lasts longer, about 1.0 s" (the belt-driven drum). Ours is
+    the bounce's decay (BOUNCE), about 0.5 s. It is ill-conditioned: a 1e-12 relative change of the
+    payload moves it by +/-0.03 s, and another CPU's last bits by as much (0.461 s on an Intel Xeon,
+    0.515 s on an AMD EPYC, the same code and versions), so it straddles the paper band's lower edge
+    (0.5 s) and a strict expected failure there would pass or fail by machine. Asserted instead: the
+    bounce's band (0.35-0.65 s), which lies below the paper's 1.0 s."""
+    assert 0.35 <= metrics["drum_settling_time"] <= 0.65
 
 
 @pytest.mark.xfail(strict=True, reason=BOUNCE)
