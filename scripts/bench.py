@@ -259,16 +259,22 @@ def rel_err_pct(x, ref):
     return abs(x - ref) / abs(ref) * 100.0
 
 
-def cold_start(duration: float) -> dict:
+def cold_start(duration: float, repeats: int = 5) -> dict:
     """A paper run in a fresh Python process (this script in its child mode): start-up and imports, model,
-    statics, kernels from numba's on-disk cache, the run itself."""
-    w = time.perf_counter()
-    out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--cold-child", repr(duration)],
-                         capture_output=True, text=True, check=True)
-    total = time.perf_counter() - w
-    r = json.loads(out.stdout.strip().splitlines()[-1])
-    r.update(process_s=total, startup_s=total - r["simulate_s"], duration=duration, rtf=duration / total)
-    return r
+    statics, kernels from numba's on-disk cache, the run itself. ``repeats`` processes one after the
+    other (the first one warms the on-disk cache if the sources changed); the median one is returned,
+    with every process's wall time."""
+    runs = []
+    for _ in range(max(1, repeats)):
+        w = time.perf_counter()
+        out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--cold-child", repr(duration)],
+                             capture_output=True, text=True, check=True)
+        total = time.perf_counter() - w
+        r = json.loads(out.stdout.strip().splitlines()[-1])
+        r.update(process_s=total, startup_s=total - r["simulate_s"], duration=duration, rtf=duration / total)
+        runs.append(r)
+    ranked = sorted(runs, key=lambda r: r["process_s"])
+    return {**ranked[len(ranked) // 2], "all_process_s": [r["process_s"] for r in runs]}
 
 
 def cold_child(duration: float) -> int:
@@ -496,7 +502,7 @@ def run(args) -> dict:
     full["engines_bit_identical"] = all(np.array_equal(res_c[n], res_py[n]) for n in res_c.names)
     full["python_engine_duration"] = py_dur
     log("cold start in a new process ...")
-    full["cold_process"] = cold_start(duration)
+    full["cold_process"] = cold_start(duration, 1 if quick else max(5, R))
     out["full"] = full
 
     bare = floor["mj_step_python_us"]["median"]
@@ -661,7 +667,9 @@ def table(r) -> str:
     L.append(f"real-time factor at dt = {rt['paper_timestep']['timestep']:g} s: {rt['paper_timestep']['rtf']:.2f} "
              f"({sc['duration']:g} s simulated in {rt['paper_timestep']['wall_s']:.2f} s wall, target >= 10); "
              f"at the default step {rt['default_timestep']['timestep']:g} s: {rt['default_timestep']['rtf']:.2f}{same}")
-    L.append(f"cold start, a new process: start-up and imports {cp['startup_s']:.2f} s + simulate() {cp['simulate_s']:.2f} s "
+    allp = cp.get("all_process_s", [cp["process_s"]])
+    L.append(f"cold start, a new process (the median of {len(allp)}: {', '.join(f'{x:.2f}' for x in allp)} s): start-up "
+             f"and imports {cp['startup_s']:.2f} s + simulate() {cp['simulate_s']:.2f} s "
              f"(model, statics, kernels from the cache, the run) = {cp['process_s']:.2f} s, real-time factor "
              f"{cp['rtf']:.2f}; setup of a run in a warm process {fu['setup_s'] * 1e3:.0f} ms")
     pl, ms = r["profile"]["loop"], r["profile"]["mujoco_stages_us"]

@@ -344,6 +344,15 @@ class Executor:
         except BrokenProcessPool:  # a worker died earlier in the sweep (its runs are reported lost): here
             return [fn(x) for x in items]
 
+    def map_while_starting(self, fn: Callable, items: Sequence) -> list:
+        """:meth:`map`, but in this process for as long as the local workers are still starting (so
+        nothing waits for them), and on them for the items left once they are up."""
+        items = list(items)
+        out = []
+        while self._starter is not None and self._starter.is_alive() and len(out) < len(items):
+            out.append(fn(items[len(out)]))
+        return out + self.map(fn, items[len(out):])
+
     def run(self, batch_list: Sequence[Sequence[Task]]) -> Iterator[list[Outcome]]:
         """Run the batches, yielding each batch's outcomes as it finishes.
 

@@ -110,8 +110,24 @@ def read_status(out: Path) -> dict[str, dict]:
         return {}  # a status file is only a cache of outcomes; the run folders are the truth for ok runs
 
 
-def validate_points(exp: Expansion) -> dict:
+def check_point(job: tuple) -> tuple:
+    """One point's scenario checked: ``(base, sets)`` -> ``(Checked, "")``, or ``(None, why it is invalid)``."""
+    from ..scenario import ScenarioError, load_scenario
+
+    base, sets = job
+    try:
+        return load_scenario(base, sets), ""
+    except ScenarioError as e:
+        return None, "; ".join(str(x) for x in e.problems) if e.problems else str(e)
+
+
+def validate_points(exp: Expansion, map_fn=None) -> dict:
     """Check every point's scenario (both stages of :func:`quaycrane_mj.scenario.load_scenario`).
+
+    Args:
+        exp: The expanded sweep.
+        map_fn: How the points are checked (``map_fn(check_point, jobs)``, in order): a sweep passes
+            its executor's, which checks them here until the workers are up and on them after.
 
     Returns:
         Point id -> :class:`quaycrane_mj.scenario.Checked`.
@@ -119,17 +135,19 @@ def validate_points(exp: Expansion) -> dict:
     Raises:
         SweepError: One or more points are invalid; each is named with its axis values and the error.
     """
-    from ..scenario import ScenarioError, load_scenario
-
+    todo = [p for p in exp.points if p.id not in exp.problems]
+    results = (map_fn or (lambda f, xs: [f(x) for x in xs]))(check_point, [(exp.base, p.sets) for p in todo])
+    found = {p.id: r for p, r in zip(todo, results)}
     checked, bad = {}, []
     for p in exp.points:
         if p.id in exp.problems:
             bad.append((p, exp.problems[p.id]))
             continue
-        try:
-            checked[p.id] = load_scenario(exp.base, p.sets)
-        except ScenarioError as e:
-            bad.append((p, "; ".join(str(x) for x in e.problems) if e.problems else str(e)))
+        c, msg = found[p.id]
+        if c is None:
+            bad.append((p, msg))
+        else:
+            checked[p.id] = c
     if bad:
         from .spec import yaml_value
 
@@ -263,7 +281,7 @@ def _sweep(exp: Expansion, out: Path, doc: dict, report: SweepReport, executor: 
     from ..results import MARKER, staged_output
     from .summary import write_summary
 
-    checked = validate_points(exp)  # every point, before anything runs or is written
+    checked = validate_points(exp, executor.map_while_starting)  # every point, before anything runs or is written
 
     out.mkdir(parents=True, exist_ok=True)
     (out / "runs").mkdir(exist_ok=True)

@@ -14,4 +14,4 @@ set: {duration: 8.0}
 grid:
   initial.spreader_height: [0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.6, 1.8]   # m; rope length ~ 2.5 m - height - sheaves
 residual_sway_after: 4.0      # s: the trolley is stopped (3.5 s) and braked (4 s)
-figures: [residual_sway_y, residual_sway_x, sway_amplitude_y, trolley_max_dy]
+figures: [residual_sway_y, residual_sway_x, peak_sway_y, trolley_travel]
