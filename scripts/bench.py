@@ -84,6 +84,20 @@ def stats(values):
     return {"median": statistics.median(v), "min": min(v), "max": max(v), "runs": v}
 
 
+def python_loop_s(n: int = 5_000_000, repeats: int = 3) -> float:
+    """The machine's speed now: a fixed pure-Python loop (s, the fastest of ``repeats``). This machine's
+    host is shared and its speed drifts by tens of percent over an hour: compare timings taken at
+    similar values of this number, or scale them by it."""
+    best = math.inf
+    for _ in range(repeats):
+        t = time.perf_counter()
+        s = 0
+        for i in range(n):
+            s += i
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
 def machine() -> dict:
     cpu = platform.processor() or platform.machine()
     try:
@@ -111,6 +125,7 @@ def machine() -> dict:
         "quaycrane_mj": qc.__version__,
         "mujoco_gl": os.environ.get("MUJOCO_GL", ""),
         "load_average_at_start": load,
+        "python_loop_s": python_loop_s(),
     }
 
 
@@ -641,6 +656,9 @@ def table(r) -> str:
     if la:
         L.append(f"load average (1 min) at start {la[0]:.2f}, at end {lb[0] if lb else float('nan'):.2f}"
                  + ("  <- other processes were competing for the cores" if max(la[0], lb[0] if lb else 0) > 1.0 else ""))
+    if mc.get("python_loop_s") is not None:
+        L.append(f"machine speed now: a fixed pure-Python loop (5e6 additions) took {mc['python_loop_s']:.3f} s (the host is "
+                 f"shared: its speed drifts; compare timings at similar values)")
     L.append(f"scenario: {sc['source']}, {sc['duration']:g} s at dt = {sc['timestep']:g} s ({sc['steps']} steps), "
              f"recording at {sc['record_rate']:g} Hz; MJCF default step {sc['default_timestep']:g} s; "
              f"median of {r['repeats']} repeat(s)")

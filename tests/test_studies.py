@@ -105,12 +105,15 @@ def test_batches_group_short_runs_and_keep_workers_busy(tmp_path):
     from quaycrane_mj.scenario import load_scenario
 
     c = load_scenario(BASE, ["duration=0.02"])
-    tasks = [Task(f"{i:03d}", c, "x", "y", ()) for i in range(12)]
+    tasks = [Task(f"{i:03d}", c, "x", "y", (), figures=False) for i in range(12)]
     bs = batches(tasks, workers=2)
     assert sum(len(b) for b in bs) == 12 and len(bs) >= 4  # at least 2 batches per worker
     assert max(len(b) for b in bs) > 1  # short runs share a task
+    # with its figures (seconds of matplotlib) a short run is a task of its own: the workers balance better
+    assert all(len(b) == 1 for b in batches([Task(str(i), c, "x", "y", ()) for i in range(12)], workers=2))
     long = load_scenario(BASE, ["duration=10.0"])
-    assert all(len(b) == 1 for b in batches([Task(str(i), long, "x", "y", ()) for i in range(4)], workers=2))
+    assert all(len(b) == 1 for b in batches([Task(str(i), long, "x", "y", (), figures=False) for i in range(4)],
+                                            workers=2))
 
 
 # --------------------------------------------------------------------------------------------------

@@ -47,6 +47,27 @@ def _timed(sweep: Path, out: Path, **kw) -> dict:
             "ray_shutdown_s": rep.ray_shutdown}
 
 
+def _loop(n: int = 10_000_000) -> float:
+    t = time.perf_counter()
+    s = 0
+    for i in range(n):
+        s += i
+    return time.perf_counter() - t
+
+
+def two_process_scaling() -> float:
+    """What this machine gives two independent CPU-bound processes: 2 x (a fixed pure-Python loop's time
+    alone) / (the slower of the same loop in 2 processes at once), each timed inside its process (no
+    start-up). 2.0 on two free cores; the ceiling of any 2-worker speed-up at that moment."""
+    import multiprocessing as mp
+
+    alone = _loop()
+    with mp.get_context("spawn").Pool(2) as pool:
+        pool.map(_loop, [1000, 1000])  # the workers are up before the timed call
+        both = pool.map(_loop, [10_000_000, 10_000_000])
+    return 2 * alone / max(both)
+
+
 def sweep_benchmark(*, quick: bool = False, duration: float = 3.0, n_overhead: int = 16, repeats: int = 3,
                     log: Callable[[str], None] = lambda s: None) -> dict:
     """Run the sweep measurements (see the module's docstring); returns every number (s).
@@ -75,12 +96,14 @@ def sweep_benchmark(*, quick: bool = False, duration: float = 3.0, n_overhead: i
                        for rel in [*(f"runs/{i}/{f}" for i in ("000", "007") for f in ("timeseries.csv", "metrics.json")),
                                    *(p.relative_to(tmp / f"serial{k}").as_posix()
                                      for p in sorted((tmp / f"serial{k}" / "figures").glob("*.png")))])
+            scaling = two_process_scaling()
             pairs.append({"serial": serial, "local_2": local, "speedup": serial["wall_s"] / local["wall_s"],
-                          "identical_results": same})
+                          "identical_results": same, "machine_scaling": scaling})
             shutil.rmtree(tmp / f"serial{k}", ignore_errors=True)
             shutil.rmtree(tmp / f"local{k}", ignore_errors=True)
         ranked = sorted(pairs, key=lambda p: p["speedup"])
         out["speedup"] = {**ranked[len(ranked) // 2], "all": [p["speedup"] for p in pairs],
+                          "machine_scaling_all": [p["machine_scaling"] for p in pairs],
                           "identical_results": all(p["identical_results"] for p in pairs)}
         log(f"sweep: per-run overhead, {n_overhead} runs of 0.01 s ...")
         ov = {}
@@ -120,6 +143,9 @@ def table(r: dict) -> str:
          f"speed-up on 2 workers: **{s['speedup']:.2f}x** (target >= 1.8; the median of "
          f"{', '.join(f'{x:.2f}' for x in s.get('all', [s['speedup']]))}); run folders and summary figures identical: "
          f"{s['identical_results']}",
+         "", "the machine's own two-process scaling beside each pair (two copies of a pure-Python loop at once "
+         "against one; 2.0 = two free cores, the ceiling of any 2-worker speed-up): "
+         + ", ".join(f"{x:.2f}" for x in s.get("machine_scaling_all", [])),
          "", f"per-run overhead ({r['n_overhead']} runs of 0.01 s, no figures; workers x wall - the runs' own time, "
          "per run):\n", "| executor | wall (s) | overhead per run (s) |", "| --- | ---: | ---: |"]
     for k, label in (("serial", "serial"), ("local_2", "2 local workers (start included)"),

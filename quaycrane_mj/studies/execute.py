@@ -23,10 +23,13 @@ from typing import Any
 
 #: Aim of one batch's wall time (s): long against Ray's ~1 ms per task, short against the sweep.
 TARGET_TASK_SECONDS = 3.0
-#: Estimated cost of a run besides its steps (s): figures, files, model loading.
-RUN_OVERHEAD_SECONDS = 0.8
-#: Estimated cost of one time step (s), the paper crane with every plugin (docs/performance.md: ~7 us).
-STEP_SECONDS = 8e-6
+#: Estimated cost of a run besides its steps and figures (s): model loading, statics, files.
+RUN_OVERHEAD_SECONDS = 0.3
+#: Estimated cost of a run's figures/ (s): 8 matplotlib figures, ~2.4 s measured on this 2-core machine
+#: (docs/performance.md, Sweeps); they are most of a short run's time.
+RUN_FIGURES_SECONDS = 2.0
+#: Estimated cost of one time step (s), the paper crane with every plugin (docs/performance.md: ~9 us).
+STEP_SECONDS = 9e-6
 
 
 @dataclasses.dataclass(frozen=True)
@@ -60,10 +63,10 @@ class Outcome:
     files: dict[str, bytes] | None = None
 
 
-def estimated_seconds(checked) -> float:
+def estimated_seconds(task: "Task") -> float:
     """Rough wall time of one run (s), to size batches."""
-    steps = checked.scenario.duration / checked.timestep
-    return RUN_OVERHEAD_SECONDS + steps * STEP_SECONDS
+    steps = task.checked.scenario.duration / task.checked.timestep
+    return RUN_OVERHEAD_SECONDS + (RUN_FIGURES_SECONDS if task.figures else 0.0) + steps * STEP_SECONDS
 
 
 def batches(tasks: Sequence[Task], workers: int) -> list[list[Task]]:
@@ -74,7 +77,7 @@ def batches(tasks: Sequence[Task], workers: int) -> list[list[Task]]:
     """
     if not tasks:
         return []
-    est = sum(estimated_seconds(t.checked) for t in tasks) / len(tasks)
+    est = sum(estimated_seconds(t) for t in tasks) / len(tasks)
     size = max(1, min(math.floor(TARGET_TASK_SECONDS / est), math.ceil(len(tasks) / (2 * max(1, workers)))))
     return [list(tasks[i:i + size]) for i in range(0, len(tasks), size)]
 
