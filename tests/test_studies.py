@@ -402,3 +402,16 @@ def test_a_ray_task_whose_worker_dies_is_retried_and_its_run_finishes(tmp_path):
             r.shutdown()
     assert os.path.exists(marker)  # the worker did die once
     assert got == ["000", "001"]
+
+
+def test_workers_that_cannot_start_leave_the_sweep_to_this_process(tmp_path, monkeypatch):
+    from quaycrane_mj.studies import execute
+
+    def no_processes(mp):
+        raise OSError("no semaphores here")
+
+    monkeypatch.setattr(execute, "_context", no_processes)
+    sw = _sweep(tmp_path, "grid: {payload.mass: [0.6, 0.8]}\nrun_figures: false\n")
+    with pytest.warns(RuntimeWarning, match="could not start 2 worker processes .*no semaphores here"):
+        rep = run_sweep(sw, out=tmp_path / "out", workers=2, quiet=True)
+    assert rep.all_ok and rep.ran == 2

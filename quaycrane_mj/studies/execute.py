@@ -317,8 +317,17 @@ class Executor:
         import concurrent.futures as cf
         import multiprocessing as mp
 
-        pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=_context(mp), initializer=_worker_init)
-        self._warmups = [pool.submit(_warm) for _ in range(self.workers)]
+        try:
+            pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=_context(mp),
+                                          initializer=_worker_init)
+            self._warmups = [pool.submit(_warm) for _ in range(self.workers)]
+        except Exception as e:  # noqa: BLE001 (no processes here: the sweep runs in this process instead)
+            import warnings
+
+            warnings.warn(f"quaycrane sweep: could not start {self.workers} worker processes ({type(e).__name__}: "
+                          f"{e}); running in this process", RuntimeWarning, stacklevel=2)
+            self.workers = 1
+            return
         self._pool = pool
 
     def _get_pool(self):
@@ -340,7 +349,7 @@ class Executor:
         from concurrent.futures.process import BrokenProcessPool
 
         items = list(items)
-        if not self.local_pool or len(items) < 2:
+        if not self.local_pool or len(items) < 2 or self._get_pool() is None:
             return [fn(x) for x in items]
         try:
             return list(self._get_pool().map(_map_one, [(fn, x) for x in items]))
@@ -364,7 +373,7 @@ class Executor:
         """
         if self.ray_address is not False:
             yield from ray_tasks(batch_list, self._get_ray())
-        elif self.workers <= 1:
+        elif self.workers <= 1 or self._get_pool() is None:
             yield from serial(batch_list)
         else:
             self._finished = False
@@ -372,7 +381,7 @@ class Executor:
             self._finished = True
 
     def __exit__(self, exc_type, exc, tb) -> None:
-        pool = self._get_pool() if self.local_pool else None
+        pool = self._get_pool()
         if pool is not None:
             if exc_type is not None or not self._finished:  # interrupted or broken: do not wait for runs
                 for proc in list(getattr(pool, "_processes", {}).values()):
