@@ -151,11 +151,14 @@ class PreparedRun:
 
 def prepare(crane: CraneModel, *, motors: Mapping[str, MotorCommand] | None = None, wind: Wind | None = None,
             params: Mapping[str, float] | None = None, drives: str = DEFAULT_DRIVES, height: float | None = None,
-            offset=(0.0, 0.0, 0.0), yaw: float = 0.0, extra: Sequence[str] = ()) -> PreparedRun:
+            offset=(0.0, 0.0, 0.0), yaw: float = 0.0, extra: Sequence[str] = (),
+            trolley_position: float | None = None) -> PreparedRun:
     """Build the plugins a run needs on ``crane.model`` (the run's own copy: they take over its elements)
     and put the crane in its initial equilibrium. ``params``: the plugins' parameters (defaults for
-    those missing); ``extra``: names of registered plugins to add even if they do not enable themselves."""
+    those missing); ``extra``: names of registered plugins to add even if they do not enable themselves;
+    ``trolley_position``: the trolley's world Y at t = 0 (m; None: the MJCF's), see :func:`simulate`."""
     m = crane.model
+    travel = None if trolley_position is None else trolley_travel_of(crane, trolley_position)
     declared = plugin_parameters()
     resolved = {k: float(p.default) for k, p in declared.items()}
     resolved.update(params or {})
@@ -171,10 +174,12 @@ def prepare(crane: CraneModel, *, motors: Mapping[str, MotorCommand] | None = No
         p.take_over(m)
     d = mujoco.MjData(m)
     D = step_data(m, d)
+    if travel is not None:
+        d.qpos[crane.joint_qpos("trolley_travel")] = travel  # where the parked wheels stand on the rail
     for p in plugins:
         p.prepare(m, d, D)  # e.g. the rail's heights under the parked wheels enter the equilibrium
     init: InitialState = equilibrium(crane, m, d, by_name["cable"], by_name["motor"], height=height, offset=offset,
-                                     yaw=float(yaw))
+                                     yaw=float(yaw), travel=travel)
     for p in plugins:
         p.after_statics(m, d, init)
     mujoco.mj_forward(m, d)
@@ -182,10 +187,39 @@ def prepare(crane: CraneModel, *, motors: Mapping[str, MotorCommand] | None = No
     return PreparedRun(m, d, D, plugins, by_name, init, stab)
 
 
+def trolley_travel_of(crane: CraneModel, trolley_position: float) -> float:
+    """The ``trolley_travel`` qpos (m) that puts the trolley's origin at world Y ``trolley_position`` (m):
+    the travel slide runs along Y from the trolley body's MJCF position (the convention of the recorded
+    ``trolley_y`` and of a trolley move's ``to``).
+
+    Raises:
+        ValueError: ``trolley_position`` is not a finite number on the rail (the travel joint's range).
+    """
+    m = crane.model
+    j = m.joint("trolley_travel").id
+    y0 = float(m.body_pos[m.jnt_bodyid[j], 1])
+    try:
+        y = float(trolley_position)
+    except (TypeError, ValueError):
+        y = math.nan
+    if not math.isfinite(y):
+        raise ValueError(f"trolley_position = {trolley_position!r}: must be a finite world Y in m on the rail, "
+                         f"e.g. {y0:g} (the MJCF's)")
+    travel = y - y0
+    if m.jnt_limited[j]:
+        lo, hi = (float(x) for x in m.jnt_range[j])
+        if not lo <= travel <= hi:
+            raise ValueError(f"trolley_position = {y:g} m is off the rail: the trolley's world Y must be within "
+                             f"{y0 + lo:g} .. {y0 + hi:g} m (trolley_travel range {lo:g} .. {hi:g} m from the MJCF's "
+                             f"y = {y0:g} m); give a position within it")
+    return travel
+
+
 def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float | None = None,
              record_rate: float = 1000.0, payload_mass: float | None = None,
              spreader_height: float | None = None, spreader_offset: Sequence[float] = (0.0, 0.0, 0.0),
              spreader_velocity: Sequence[float] = (0.0, 0.0, 0.0), spreader_yaw: float = 0.0,
+             trolley_position: float | None = None,
              motors: Mapping[str, MotorCommand] | None = None, wind: Wind | Sequence[float] | None = None,
              parameters: Mapping[str, float] | None = None,
              progress: Callable[[float, float], None] | None = None,
@@ -207,6 +241,11 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
             under the trolley; the spreader is released from rest there.
         spreader_velocity: Initial linear velocity of the spreader (m/s, world frame).
         spreader_yaw: Initial skew of the spreader about Z (rad), released from rest there.
+        trolley_position: Initial world Y of the trolley (m, its origin; the ``trolley_travel`` slide's
+            qpos plus the trolley body's MJCF Y, which is 0 on the scaled prototype and 30 m on
+            ``sts_65t``); None keeps the MJCF's. Must be on the rail (the joint's range). The trolley's
+            belt drive (pulleys, motor shaft) starts at the angles that leave its belts unstretched, and
+            the spreader at its rest pose under the trolley (``spreader_offset`` is relative to it).
         motors: Motor name -> :class:`MotorCommand`; motors not named stay parked (brake on).
         wind: A :class:`Wind`, or a constant wind vector (m/s).
         parameters: Overrides of MJCF values (see :func:`quaycrane_mj.model.parameter_table`) and of
@@ -274,10 +313,16 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
         raise ValueError(f"drives = {drives!r}: expected 'exact' or 'explicit'")
     commands = dict(motors or {})
     height = float(m.body_pos[crane.spreader_body, 2] if spreader_height is None else spreader_height)
-
     crane_run = dataclasses.replace(crane, model=m)
+    tb = m.body("trolley").id
+    if trolley_position is None:
+        trolley_y = float(m.body_pos[tb, 1] + m.qpos0[crane.joint_qpos("trolley_travel")])
+    else:
+        trolley_travel_of(crane_run, trolley_position)  # refuses a position off the rail before any work
+        trolley_y = float(trolley_position)
+
     run = prepare(crane_run, motors=commands, wind=wind_model, params=plugin_params, drives=drives, height=height,
-                  offset=offset, yaw=float(spreader_yaw))
+                  offset=offset, yaw=float(spreader_yaw), trolley_position=trolley_position)
     plugins, d, D, init, stab = run.plugins, run.data, run.step_data, run.init, run.stability
     cables, motor = run.by_name["cable"], run.by_name["motor"]
     if check_stability and dt > stab.max_timestep:
@@ -345,6 +390,7 @@ def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float
         "spreader_offset": list(offset),
         "spreader_velocity": list(vel),
         "spreader_yaw": float(spreader_yaw),
+        "trolley_position": trolley_y,
         "parameters": {**crane.overrides, **plugin_params},
         "motors": {n: dataclasses.asdict(commands[n]) if n in commands else "parked" for n in MOTORS},
         "wind": [list(map(float, r)) for r in wind_model.as_array()],

@@ -3,7 +3,11 @@
 With cables of k = 1e6 N/m a micrometre of mismatch is a newton of tension, so the initial state is
 computed, not guessed:
 
-1. The spreader is placed at the requested height and offset (level). Cables that share a sheave
+0. The trolley is put at its travel along the rail (default: the MJCF's), and every other dof of its belt
+   drive (the fixed tendons coupled to the travel slide: pulleys, the motor's shaft) at the angles that
+   keep each of those tendons at its length at the MJCF's pose, so that no belt starts stretched
+   (:func:`travel_chain_pose`).
+1. The spreader is placed at the requested height and offset (level), under the trolley. Cables that share a sheave
    carry one tension (frictionless sheaves at rest); the rope tensions and a horizontal "hand" force
    at the mass centre are solved from the spreader's six equilibrium equations. The hand force is
    zero for a spreader hanging at its equilibrium; with an initial offset it is the pendulum's
@@ -65,10 +69,78 @@ def _rope_groups(cables: Cables) -> list[list[int]]:
     return list(groups.values())
 
 
+def _fixed_tendon_dofs(m: mujoco.MjModel, t: int) -> list[tuple[int, float]]:
+    """(dof, coefficient) of each joint of fixed tendon ``t``: its length is sum(coef x qpos)."""
+    return [(int(m.jnt_dofadr[m.wrap_objid[k]]), float(m.wrap_prm[k]))
+            for k in range(m.tendon_adr[t], m.tendon_adr[t] + m.tendon_num[t])]
+
+
+def travel_chain(m: mujoco.MjModel, travel_dof: int) -> tuple[list[int], list[int]]:
+    """The fixed tendons connected to the trolley's travel dof through shared dofs (its belt drive: the
+    belts to the rail's pulleys or the drive wheels, and on through them to the motor's shaft), and the
+    dofs they couple (the travel dof first). Only hinge and slide dofs have a qpos equal to the dof."""
+    dofs, tendons = [travel_dof], []
+    grown = True
+    while grown:
+        grown = False
+        for t in range(m.ntendon):
+            if t in tendons or m.tendon_type[t] != mujoco.mjtTendon.mjTENDON_FIXED:
+                continue
+            js = [j for j, _ in _fixed_tendon_dofs(m, t)]
+            if set(js) & set(dofs):
+                tendons.append(t)
+                dofs += [j for j in js if j not in dofs]
+                grown = True
+    return dofs, tendons
+
+
+def travel_chain_pose(m: mujoco.MjModel, travel_dof: int, travel: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The angles of the travel's belt drive with the trolley at ``travel`` (its joint's qpos, m).
+
+    Each fixed tendon ``t`` of the chain (:func:`travel_chain`) has length ``sum_j a_tj q_j``; it keeps its
+    length at the MJCF's pose (``tendon_length0``, which is also its spring's rest length unless the MJCF
+    sets a ``springlength``) when ``A_other q_other = L0 - a_travel travel``: the least-squares solution of
+    that small system (the belts of a closed loop are dependent: e.g. the scaled crane's belt_31, belt_41
+    and belt_34 give 3 equations in 2 pulley angles, consistent).
+
+    Returns:
+        (the other dofs, their qpos, each chain tendon's length minus its MJCF length at that pose (m):
+        zero for a drive that can follow the trolley, else the stretch no angle removes).
+    """
+    dofs, tendons = travel_chain(m, travel_dof)
+    others = dofs[1:]
+    for j in others:
+        if int(m.jnt_type[m.dof_jntid[j]]) not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
+            raise ModelError(f"joint {m.joint(m.dof_jntid[j]).name} is coupled to trolley_travel by a fixed tendon but "
+                             f"is not a hinge or slide: the trolley's belt drive must be a linear chain")
+    A = np.zeros((len(tendons), len(others)))
+    b = np.zeros(len(tendons))
+    qpos0 = m.qpos0
+    for r, t in enumerate(tendons):
+        L0 = 0.0
+        for j, a in _fixed_tendon_dofs(m, t):
+            L0 += a * qpos0[m.jnt_qposadr[m.dof_jntid[j]]]
+            if j == travel_dof:
+                b[r] -= a * travel
+            else:
+                A[r, others.index(j)] += a
+        b[r] += L0  # the length at the MJCF's pose (MuJoCo's tendon_length0 of a fixed tendon)
+    base = np.array([qpos0[m.jnt_qposadr[m.dof_jntid[j]]] for j in others])
+    # the change from the MJCF's angles (least norm where the drive has a free rotor: it stays put)
+    dq = np.linalg.lstsq(A, b - A @ base, rcond=None)[0] if A.size else np.zeros(0)
+    q = base + dq
+    stretch = A @ q - b
+    return np.array(others, dtype=np.int64), q, stretch
+
+
 def equilibrium(crane: CraneModel, model: mujoco.MjModel, data: mujoco.MjData, cables: Cables,
                 motors: AsynchronousMotors, *, height: float, offset=(0.0, 0.0, 0.0),
-                yaw: float = 0.0) -> InitialState:
+                yaw: float = 0.0, travel: float | None = None) -> InitialState:
     """Put ``data`` in static equilibrium with the spreader's mass centre at ``height`` (+ ``offset``).
+
+    ``travel`` (m): the trolley's ``trolley_travel`` qpos (None: the MJCF's). The trolley's belt drive
+    follows it (:func:`travel_chain_pose`: no belt starts stretched) and the spreader's rest pose moves
+    with the trolley; ``offset`` stays relative to that pose.
 
     A ``yaw`` (rad, about Z) is applied last, after the cables' unstretched lengths are fixed for the
     level spreader: the spreader starts twisted against its cables, as if turned by hand and released
@@ -87,7 +159,22 @@ def equilibrium(crane: CraneModel, model: mujoco.MjModel, data: mujoco.MjData, c
     free = m.body_jntadr[sp]
     qa, da = m.jnt_qposadr[free], m.jnt_dofadr[free]
     x0, y0 = m.body_pos[sp, 0], m.body_pos[sp, 1]
-    d.qpos[qa:qa + 3] = (x0 + offset[0], y0 + offset[1], height + offset[2])
+    shift = np.zeros(3)
+    if travel is not None:
+        tj = m.joint("trolley_travel").id
+        tq, tdof = int(m.jnt_qposadr[tj]), int(m.jnt_dofadr[tj])
+        mujoco.mj_kinematics(m, d)
+        at0 = d.xpos[m.jnt_bodyid[tj]].copy()
+        d.qpos[tq] = travel
+        others, q, stretch = travel_chain_pose(m, tdof, float(travel))
+        if stretch.size and np.abs(stretch).max() > 1e-9 * max(1.0, abs(travel)):
+            raise ModelError(f"the trolley's belt drive cannot follow it to trolley_travel = {travel} m: a fixed "
+                             f"tendon coupled to trolley_travel would start stretched by {np.abs(stretch).max():.3g} m "
+                             f"(each belt needs a pulley or shaft angle that takes up the travel)")
+        d.qpos[m.jnt_qposadr[m.dof_jntid[others]]] = q
+        mujoco.mj_kinematics(m, d)
+        shift = d.xpos[m.jnt_bodyid[tj]] - at0  # the trolley's displacement: the spreader hangs under it
+    d.qpos[qa:qa + 3] = (x0 + shift[0] + offset[0], y0 + shift[1] + offset[1], height + offset[2])  # height: absolute
     d.qpos[qa + 3:qa + 7] = (1.0, 0.0, 0.0, 0.0)
     mujoco.mj_forward(m, d)
 
@@ -121,7 +208,8 @@ def equilibrium(crane: CraneModel, model: mujoco.MjModel, data: mujoco.MjData, c
 
     # --- 2. crane side: trolley, rotors and motor torques ---------------------------------------
     # Unknowns: every hinge/slide dof outside the spreader subtree, except the motors' shafts, whose
-    # angles stay 0 while the motors' torques take their place.
+    # angles stay where step 0 put them (the MJCF's, or the trolley drive's at the trolley's travel)
+    # while the motors' torques take their place.
     spreader_dofs = set(range(da, da + 6))
     for b_ in range(m.nbody):
         if m.body_rootid[b_] == sp and m.body_jntnum[b_]:
@@ -143,6 +231,7 @@ def equilibrium(crane: CraneModel, model: mujoco.MjModel, data: mujoco.MjData, c
         return f[crane_dofs].copy()
 
     x = np.zeros(len(free_dofs) + len(motors.ids))
+    x[:len(free_dofs)] = [d.qpos[m.jnt_qposadr[m.dof_jntid[dof]]] for dof in free_dofs]  # from step 0's pose
     for _ in range(6):
         r = residual(x)
         if np.abs(r).max() < 1e-10:
