@@ -294,8 +294,8 @@ def _cmd_info(args) -> int:
                        encoding="utf-8")
         w(f"\nwrote {out}: the MJCF with the design parameters applied (python -m mujoco.viewer --mjcf={out})")
     w("\nother scenario keys: payload.mass (kg), initial.spreader_height (m), initial.spreader_offset (m), "
-      "initial.spreader_velocity (m/s), initial.spreader_yaw (rad), wind.velocity (m/s), duration (s), timestep (s), "
-      "record_rate (Hz), motors.NAME.power, video.*")
+      "initial.spreader_velocity (m/s), initial.spreader_yaw (rad), initial.trolley_position (m, world Y), "
+      "wind.velocity (m/s), duration (s), timestep (s), record_rate (Hz), motors.NAME.power, video.*")
     return EXIT_OK
 
 

@@ -35,7 +35,8 @@ CI = dict(derandomize=True, database=None, deadline=None, print_blob=True,
 
 KEYS = ["schema_version", "name", "description", "model", "duration", "timestep", "record_rate", "payload",
         "payload.mass", "initial", "initial.spreader_height", "initial.spreader_offset", "initial.spreader_velocity",
-        "initial.spreader_yaw", "motors", "motors.motor_hoist_left", "motors.motor_hoist_left.speed",
+        "initial.spreader_yaw", "initial.trolley_position", "motors", "motors.motor_hoist_left",
+        "motors.motor_hoist_left.speed",
         "motors.motor_hoist_right.power", "motors.motor_trolley.brake", "motors.motor_trolley.speed",
         "motors.nope.speed", "wind", "wind.velocity", "wind.series", "wind.gust", "wind.gust.peak", "wind.gust.rise",
         "parameters", "parameters.cable.stiffness", "parameters.cable.damping", "parameters.pulley_3.radius",
@@ -78,7 +79,8 @@ finite = st.one_of(st.sampled_from([x for x in EXTREMES if math.isfinite(x)]), s
                    allow_infinity=False), st.floats(min_value=1e-4, max_value=1e3), st.floats(-10, 10))
 typed = st.one_of(
     st.tuples(st.sampled_from(["duration", "timestep", "record_rate", "payload.mass", "initial.spreader_height",
-                               "initial.spreader_yaw", "parameters.cable.stiffness", "parameters.cable.damping",
+                               "initial.spreader_yaw", "initial.trolley_position", "parameters.cable.stiffness",
+                               "parameters.cable.damping",
                                "parameters.pulley_3.radius", "parameters.drum_left.inertia", "parameters.rail.amplitude",
                                "parameters.rail.wavelength", "parameters.friction.regularization_speed",
                                "parameters.wheel_front.stiffness", "parameters.belt_31.stiffness", "video.fps",

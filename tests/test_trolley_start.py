@@ -15,6 +15,8 @@ import numpy as np
 import pytest
 
 import quaycrane_mj as qc
+from quaycrane_mj import cli
+from quaycrane_mj import scenario as S
 from quaycrane_mj.model import load
 from quaycrane_mj.simulate import prepare
 from quaycrane_mj.statics import travel_chain, travel_chain_pose
@@ -126,3 +128,122 @@ def test_rail_profile_is_read_under_the_start_position():
     # the cables' tensions do not depend on the rail under the trolley (they carry the spreader)
     ref = prepare(dataclasses.replace(base, model=copy.copy(base.model)))
     np.testing.assert_allclose(run.init.tension, ref.init.tension, rtol=1e-9)
+
+
+# ------------------------------------------------------------------------------- scenarios, checks
+
+MOVE = {
+    "schema_version": 1,
+    "name": "trolley_start",
+    "model": str(SCENE),
+    "duration": 5.0,
+    "timestep": 1.0e-4,
+    "record_rate": 200,
+    "initial": {"spreader_height": 1.0, "trolley_position": 0.3},
+    "moves": [{"axis": "trolley", "to": -0.2, "speed": 0.15, "accel": 0.3, "start": 0.2}],
+}
+
+
+def test_a_trolley_move_counts_from_the_start_position():
+    """0.3 m -> -0.2 m: the plan starts at 0.3 m (0.5 m of travel, its time 0.5 / 0.15 + 0.15 / 0.3 s) and the
+    trolley ends at -0.2 m within the 1e-5 m that tests/test_control.py allows a move from 0 (slip: micrometres)."""
+    checked = S.check(S.validate(copy.deepcopy(MOVE)), SCENE)
+    mv = checked.plan.moves[0]
+    assert (mv.origin, mv.target) == (0.3, -0.2)
+    assert mv.end - mv.start == pytest.approx(0.5 / 0.15 + 0.15 / 0.3, rel=1e-12)
+    assert checked.trolley_position == 0.3
+    res = qc.simulate(checked.model_path, **checked.simulate_kwargs())
+    assert res["trolley_y"][0] == pytest.approx(0.3, abs=1e-12)
+    assert res["trolley_y"][-1] == pytest.approx(-0.2, abs=1e-5)
+    assert res.info["trolley_position"] == 0.3
+
+
+def test_the_anti_sway_controller_tracks_from_the_start():
+    """The controller's reference starts at the start position: the move 0.3 m -> -0.2 m under feedback
+    control is the move 0 -> -0.5 m moved by 0.3 m (the same sensor noise seed), to 1e-6 m over the whole run
+    (measured: 1e-10 m). A reference counted from the MJCF's 0 would have the LQR pull the trolley 0.3 m off."""
+    runs = []
+    for y0, to in ((0.3, -0.2), (0.0, -0.5)):
+        doc = copy.deepcopy(MOVE)
+        doc.update(duration=6.0, controller={"type": "anti_sway", "rate": 100})
+        doc["initial"]["trolley_position"] = y0
+        doc["moves"][0]["to"] = to
+        checked = S.check(S.validate(doc), SCENE)
+        res = qc.simulate(checked.model_path, **checked.simulate_kwargs())
+        runs.append((res["trolley_y"] - y0, res["spreader_y"] - res["trolley_y"]))
+    assert np.abs(runs[0][0]).max() > 0.5  # it moved (and overshot: the controller had not settled at 6 s)
+    np.testing.assert_allclose(runs[0][0], runs[1][0], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(runs[0][1], runs[1][1], rtol=0, atol=1e-6)
+
+
+def test_the_resolved_scenario_records_the_start(tmp_path):
+    doc = copy.deepcopy(MOVE)
+    checked = S.check(S.validate(doc), SCENE)
+    prov = {"quaycrane_mj_version": "0", "mujoco_version": "0", "numpy_version": "0", "python_version": "0",
+            "model_sha256": checked.model_sha256}
+    out = S.resolved(checked, out_dir=tmp_path, provenance=prov)
+    assert out["initial"]["trolley_position"] == 0.3
+    assert S.validate(S.parse_yaml(S.dump_yaml(out))).initial.trolley_position == 0.3
+    sts = S.check(S.validate({**doc, "model": str(STS), "moves": [], "duration": 0.01, "timestep": 1e-3,
+                              "initial": {}}), STS)
+    assert sts.trolley_position == 30.0  # no key: the MJCF's, written out
+    assert S.resolved(sts, out_dir=tmp_path, provenance=prov)["initial"]["trolley_position"] == 30.0
+
+
+@pytest.mark.parametrize("scene,y,rail", [(SCENE, 0.95, "-0.9 .. 0.9 m"), (SCENE, -5.0, "-0.9 .. 0.9 m"),
+                                          (SCENE, 1e300, "-0.9 .. 0.9 m"), (STS, 70.0, "-55 .. 65 m"),
+                                          (STS, -60.0, "-55 .. 65 m")])
+def test_a_start_off_the_rail_is_refused_naming_the_key(scene, y, rail):
+    doc = copy.deepcopy(MOVE)
+    doc.update(model=str(scene), moves=[], duration=0.01, timestep=1e-3 if scene == STS else 1e-4)
+    doc["initial"] = {"trolley_position": y}
+    with pytest.raises(S.ScenarioError) as e:
+        S.check(S.validate(doc), scene)
+    msg = str(e.value)
+    assert e.value.problems[0].path == "initial.trolley_position"
+    for part in ("initial.trolley_position", "off the rail", rail, "trolley_travel joint's range",
+                 "Example: initial: {trolley_position:"):
+        assert part in msg, msg
+    with pytest.raises(ValueError, match="trolley_position = .* off the rail"):
+        qc.simulate(scene, duration=0.01, timestep=1e-3 if scene == STS else 1e-4, trolley_position=y)
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), "x"])
+def test_a_non_number_is_refused_by_the_schema_and_by_simulate(value):
+    doc = copy.deepcopy(MOVE)
+    doc["initial"]["trolley_position"] = value
+    with pytest.raises(S.ScenarioError, match="initial.trolley_position"):
+        S.validate(doc)
+    if not isinstance(value, str):
+        with pytest.raises(ValueError, match="trolley_position = .*finite"):
+            qc.simulate(SCENE, duration=1e-4, timestep=1e-4, trolley_position=value)
+
+
+def test_the_trolley_speed_check_counts_from_the_start():
+    """0.157 m/s for 3 s (157.08 rad/s / 20 x 0.02 m): 0.47 m. From 0 it stays on the rail; from 0.6 m it would
+    reach 1.07 m, past the +0.9 m end."""
+    doc = copy.deepcopy(MOVE)
+    doc.update(moves=[], duration=3.0, motors={"motor_trolley": {"speed": [[0.0, 157.08]]}})
+    doc["initial"] = {"trolley_position": 0.0}
+    S.check(S.validate(copy.deepcopy(doc)), SCENE)
+    doc["initial"] = {"trolley_position": 0.6}
+    with pytest.raises(S.ScenarioError) as e:
+        S.check(S.validate(doc), SCENE)
+    assert "motors.motor_trolley.speed" in str(e.value) and "0.6 .. 1.07 m" in str(e.value), str(e.value)
+
+
+def test_cli_validate_takes_the_start_from_set(capsys):
+    path = ROOT / "scripts" / "trolley_move.yaml"  # a move to 0.6 m
+    code = cli.main(["validate", str(path), "--set", "initial.trolley_position=-0.4"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert "valid scenario" in out
+    code = cli.main(["validate", str(path), "--set", "initial.trolley_position=2.0"])
+    out, err = capsys.readouterr()
+    assert code == 2
+    assert err.startswith("quaycrane: error: ") and "initial.trolley_position = 2.0" in err and "off the rail" in err
+    assert "Traceback" not in err
+    code = cli.main(["validate", str(ROOT / "scripts" / "sts_move_cycle.yaml"), "--set",
+                     "initial.trolley_position=40.0"])  # 45 m landside from 40 m: -5 m, on the rail
+    out, err = capsys.readouterr()
+    assert code == 0, err

@@ -32,6 +32,14 @@ def moved_motors(moves) -> set[str]:
     return out
 
 
+def trolley_start(sc, m, drive) -> float:
+    """The trolley's world Y at t = 0 (m): the scenario's ``initial.trolley_position``, else the MJCF's."""
+    y = getattr(getattr(sc, "initial", None), "trolley_position", None)
+    if y is not None:
+        return float(y)
+    return drive.trolley_y0 + float(m.qpos0[m.jnt_qposadr[m.joint("trolley_travel").id]])
+
+
 def motor_commands(sc, crane: CraneModel, *, spreader_height: float,
                    base_dir=None) -> tuple[dict[str, MotorCommand], Plan | None]:
     """The run's motor commands for a schema-valid scenario ``sc`` on ``crane``.
@@ -56,8 +64,7 @@ def motor_commands(sc, crane: CraneModel, *, spreader_height: float,
     result = None
     if sc.moves:
         drive = drive_of(m, spreader_height)
-        travel = m.joint("trolley_travel")
-        y0 = drive.trolley_y0 + float(m.qpos0[m.jnt_qposadr[travel.id]])
+        y0 = trolley_start(sc, m, drive)
         moves = [Move(axis=v.axis, to=v.to, speed=v.speed, accel=v.accel, jerk=v.jerk, start=v.start, delay=v.delay,
                       name=v.name) for v in sc.moves]
         result = plan(moves, drive, trolley_y=y0, spreader_height=spreader_height, shapers=shapers,
@@ -131,7 +138,7 @@ def with_controller(sc, crane: CraneModel, commands: dict[str, MotorCommand], re
     spec = sc.controller
     m = crane.model
     drive = drive_of(m, spreader_height)
-    y0 = drive.trolley_y0 + float(m.qpos0[m.jnt_qposadr[m.joint("trolley_travel").id]])
+    y0 = trolley_start(sc, m, drive)
     parked = MotorCommand(speed=((0.0, 0.0),), brake=True)
     full = {n: commands.get(n, parked) for n in MOTORS}
     planned, trolley_ref, height_ref = references(result, full, drive, trolley_y0=y0, height0=spreader_height)

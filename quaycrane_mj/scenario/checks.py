@@ -36,6 +36,7 @@ class Checked:
         timestep: The time step (s), the MJCF's when the scenario gives none.
         payload_mass: The payload (kg), the MJCF's when the scenario gives none.
         spreader_height: The initial height (m), the MJCF's when the scenario gives none.
+        trolley_position: The trolley's initial world Y (m), the MJCF's when the scenario gives none.
         parameters: Every override the run applies, plugin parameters with their defaults.
         model_sha256: The MJCF's hash.
         max_timestep: The stability limit (s) of the stiffest mode.
@@ -57,6 +58,7 @@ class Checked:
     samples: int = 0
     frames: int = 0
     video: bool = False
+    trolley_position: float | None = None
 
     def simulate_kwargs(self) -> dict:
         """Keyword arguments of :func:`quaycrane_mj.simulate.simulate`: the scenario's, with the motor
@@ -96,10 +98,11 @@ def _whole_steps(x: float, dt: float) -> bool:
     return abs(n - round(n)) <= 1e-9 * max(1.0, n)
 
 
-def _trolley_travel(m, motor: str, spec: MotorSpec, duration: float) -> tuple[float, float] | None:
+def _trolley_travel(m, motor: str, spec: MotorSpec, duration: float,
+                    q0: float | None = None) -> tuple[float, float] | None:
     """Quasi-static trolley travel (m) a motor's command asks for: min and max of q(t), or None.
 
-    The travel speed is w0 / U * (-b / a) for the fixed tendon (belt) ``a q_travel + b phi`` that couples
+    ``q0``: the travel joint's qpos at t = 0 (``initial.trolley_position``; None: the MJCF's). The travel speed is w0 / U * (-b / a) for the fixed tendon (belt) ``a q_travel + b phi`` that couples
     the trolley's travel slide to the motor's joint; slip and transients only make it smaller. While the
     brake is engaged the shaft is held and the trolley does not travel.
     """
@@ -134,9 +137,37 @@ def _trolley_travel(m, motor: str, spec: MotorSpec, duration: float) -> tuple[fl
         idx = np.searchsorted(b[:, 0], times, side="right") - 1
         held = np.where(idx >= 0, b[np.maximum(idx, 0), 1] > 0.5, False)
     v = np.where(held, 0.0, w0) * ratio / gear
-    q = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(times))]) + float(m.qpos0[
-        m.jnt_qposadr[travel]])
+    if q0 is None:
+        q0 = float(m.qpos0[m.jnt_qposadr[travel]])
+    q = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(times))]) + q0
     return float(q.min()), float(q.max())
+
+
+def _trolley_start_problem(m, sc: Scenario) -> Problem | float | None:
+    """``initial.trolley_position`` against the rail: the travel joint's qpos it asks for (None: the MJCF's
+    start), or the Problem of a start off the rail. The rail is the ``trolley_travel`` joint's range, which
+    the MJCF sets where the trolley's wheels reach the rail's ends (the spreader hangs under the trolley, so
+    it needs nothing more of the rail); world Y = the trolley body's MJCF Y + travel."""
+    y = sc.initial.trolley_position
+    if y is None:
+        return None
+    try:
+        j = m.joint("trolley_travel").id
+    except KeyError:
+        return None  # the model check reports a crane without the travel joint
+    y0 = float(m.body_pos[m.jnt_bodyid[j], 1])
+    if not m.jnt_limited[j]:
+        return float(y) - y0
+    lo, hi = (y0 + float(x) for x in m.jnt_range[j])
+    if lo <= y <= hi:
+        return float(y) - y0
+    end = "+Y" if y > hi else "-Y"
+    return Problem("initial.trolley_position", y,
+                   f"puts the trolley off the rail (past its {end} end): the trolley's world Y must be within "
+                   f"{lo:.6g} .. {hi:.6g} m (the trolley_travel joint's range {float(m.jnt_range[j][0]):g} .. "
+                   f"{float(m.jnt_range[j][1]):g} m from the MJCF's y = {y0:g} m); give a position on the rail, "
+                   f"or leave the key out to start at the MJCF's",
+                   _snippet(["initial", "trolley_position"], float(f"{min(max(y, lo), hi):.6g}")))
 
 
 def _hoist_problems(m, sc: Scenario) -> list[Problem]:
@@ -328,9 +359,15 @@ def check(scenario: Scenario, model_path: str | Path, *, video: bool | None = No
                                     f"frames; the limit is {MAX_FRAMES:.3g}: lower video.fps, shorten the run or "
                                     "turn the video off", "video: {fps: 30}"))
 
+    travel0 = None
+    start = _trolley_start_problem(m, sc)
+    if isinstance(start, Problem):
+        problems.append(start)
+    else:
+        travel0 = start
     if "motor_trolley" in sc.motors and not problems:
         with np.errstate(all="ignore"):
-            span = _trolley_travel(m, "motor_trolley", sc.motors["motor_trolley"], sc.duration)
+            span = _trolley_travel(m, "motor_trolley", sc.motors["motor_trolley"], sc.duration, travel0)
         j = m.joint("trolley_travel").id
         lo, hi = (float(x) for x in m.jnt_range[j])
         if span is not None and m.jnt_limited[j] and not (lo <= span[0] and span[1] <= hi):
@@ -396,6 +433,7 @@ def check(scenario: Scenario, model_path: str | Path, *, video: bool | None = No
                                      f"record_rate: {_flow(float(f'{sc.record_rate * MAX_RECORD_BYTES / need:.2g}'))}")])
     return Checked(scenario=sc, model_path=model_path, timestep=float(info["timestep"]),
                    payload_mass=float(info["payload_mass"]), spreader_height=float(info["spreader_height"]),
+                   trolley_position=float(info["trolley_position"]),
                    parameters={k: float(v) for k, v in info["parameters"].items()},
                    model_sha256=str(info["model_sha256"]),
                    max_timestep=max_dt,

@@ -57,6 +57,8 @@ def resolved(checked: Checked, *, out_dir: str | Path, provenance: Mapping[str, 
     data["timestep"] = checked.timestep
     data["payload"] = {"mass": checked.payload_mass}
     data["initial"]["spreader_height"] = checked.spreader_height
+    if checked.trolley_position is not None:
+        data["initial"]["trolley_position"] = checked.trolley_position
     parked = {"speed": [[0.0, 0.0]], "brake": True}
     from ..control.scenario import moved_motors
 

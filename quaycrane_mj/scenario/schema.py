@@ -64,6 +64,9 @@ class Initial(_Strict):
                                     description="m/s, world frame; initial linear velocity")
     spreader_yaw: float = Field(0.0, ge=-0.5, le=0.5, examples=[0.01],
                                 description="rad; initial skew about Z, released from rest")
+    trolley_position: float | None = Field(None, examples=[0.3],
+                                           description="m, world Y of the trolley on the rail (as a trolley move's "
+                                                       "`to`); the spreader hangs under it; default: the MJCF's")
 
 
 class ShaperSpec(_Strict):
@@ -372,6 +375,7 @@ class Scenario(_Strict):
             spreader_offset=tuple(self.initial.spreader_offset),
             spreader_velocity=tuple(self.initial.spreader_velocity),
             spreader_yaw=self.initial.spreader_yaw,
+            trolley_position=self.initial.trolley_position,
             motors={n: spec.command() for n, spec in self.motors.items()},
             wind=self.wind.wind(),
             parameters=dict(self.parameters),
