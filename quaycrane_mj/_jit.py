@@ -31,8 +31,11 @@ def _numpy_support_without_blas_probe() -> None:
     sys.modules["scipy.linalg"] = None  # `import scipy.linalg...` fails at once (ImportError)
     try:
         import numba.np.arraymath as arraymath
+    except Exception:  # noqa: BLE001 (another numba's layout: numba imports it itself later, as usual)
+        sys.modules.pop("numba.np.arraymath", None)
+        return
     finally:
-        del sys.modules["scipy.linalg"]
+        sys.modules.pop("scipy.linalg", None)
     # What the probe would have said: BLAS is there when scipy is (numba only reads this flag when it
     # compiles np.correlate / np.convolve, and imports scipy.linalg then through its own ensure_blas).
     arraymath._HAVE_BLAS = importlib.util.find_spec("scipy") is not None
