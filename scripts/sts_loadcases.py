@@ -59,33 +59,16 @@ def estop_closed_form(res, name: str, brake_torque: float | None = None, te: flo
     bearings' Coulomb friction at the load. ``bound``: the undamped two-mass peak rope force factor: the power
     off and the brake's bite are steps of W and F_b on the drums' side, each ringing the rope-drum mode by
     (step) m / m_eff about the rigid-body force m (g + a2): 1 + a2/g + (W + F_b) m / (m_eff W)."""
-    import mujoco
-
     from quaycrane_mj.loadcases import hoist_speed
-    from quaycrane_mj.model import load
+    from quaycrane_mj.loadcases import RigidFall
 
     checked = load_scenario(ROOT / "scripts" / f"{name}.yaml")
     cmd = checked.scenario.motors["motor_hoist_left"]
     tau_b, td = float(brake_torque or cmd.brake_torque), float(cmd.brake_delay)
-    mm = load(checked.model_path).model
-    d = mujoco.MjData(mm)
-    mujoco.mj_forward(mm, d)
-    M = np.zeros((mm.nv, mm.nv))
-    mujoco.mj_fullM(mm, d, M)
-
-    def dof(j):
-        return int(mm.jnt_dofadr[mm.joint(j).id])
-
-    r_d, r_s = (float(mm.geom_size[mm.geom(g).id, 0]) for g in ("drum_left", "sheave_front_21"))
-    k_d, k_s = 2.0 / r_d, 1.0 / r_s
-    U = float(mm.actuator_gear[mm.actuator("motor_hoist_left").id, 0])
-    mass = float(res.info["payload_mass"])
-    m_eff = mass + 2 * M[dof("drum_left"), dof("drum_left")] * k_d ** 2 + 4 * M[dof("sheave_front_21"),
-                                                                                 dof("sheave_front_21")] * k_s ** 2
-    F_fr = 2 * mm.dof_frictionloss[dof("drum_left")] * k_d + 4 * mm.dof_frictionloss[dof("sheave_front_21")] * k_s
-    W, F_b = mass * G, 2 * U * tau_b * k_d
+    f = RigidFall(checked.model_path, float(res.info["payload_mass"]), G)
+    mass, m_eff, W, F_b = f.mass, f.m_eff, f.W, f.brake_force(tau_b)
     v0 = -float(hoist_speed(res)[np.searchsorted(res.time, te)])
-    a1, a2 = (W - F_fr) / m_eff, (F_b + F_fr - W) / m_eff
+    a1, a2 = f.free_fall(), f.braking(tau_b)
     v1 = v0 + a1 * td
     return dict(tau_b=tau_b, delay=td, v0=v0, a1=a1, a2=a2, v1=v1, time=td + v1 / a2,
                 distance=v0 * td + 0.5 * a1 * td ** 2 + v1 ** 2 / (2 * a2),

@@ -8,12 +8,11 @@ from __future__ import annotations
 
 import copy
 
-import mujoco
 import numpy as np
 import pytest
 
 import quaycrane_mj as qc
-from quaycrane_mj.loadcases import hoist_speed, load_case_metrics
+from quaycrane_mj.loadcases import RigidFall, hoist_speed, load_case_metrics
 from quaycrane_mj.model import CABLES, load
 from quaycrane_mj.scenario import load_scenario
 
@@ -30,43 +29,9 @@ def _both(cmd):
     return {n: cmd for n in HOISTS}
 
 
-class Fall:
-    """The STS crane's drum-rope-load system in load coordinates (per m of descent), rigid ropes, from the
-    model: each drum turns 2 / r_d per m (two falls per rope, two ropes per drum), each of the four headblock
-    sheaves 1 / r_s; inertias are the mass matrix's diagonal (body inertia about the axle + armature, the
-    motor's rotor through U^2); Coulomb friction is each joint's frictionloss (the friction plugin's)."""
-
-    def __init__(self, payload_mass: float):
-        m = load(STS).model
-        d = mujoco.MjData(m)
-        mujoco.mj_forward(m, d)
-        M = np.zeros((m.nv, m.nv))
-        mujoco.mj_fullM(m, d, M)
-
-        def dof(j):
-            return int(m.jnt_dofadr[m.joint(j).id])
-
-        self.M, self.dof = M, dof
-
-        self.r_d, r_s = float(m.geom_size[m.geom("drum_left").id, 0]), float(m.geom_size[m.geom("sheave_front_21").id, 0])
-        self.J_d, J_s = M[dof("drum_left"), dof("drum_left")], M[dof("sheave_front_21"), dof("sheave_front_21")]
-        self.fr_d = float(m.dof_frictionloss[dof("drum_left")])
-        fr_s = float(m.dof_frictionloss[dof("sheave_front_21")])
-        self.U = float(m.actuator_gear[m.actuator("motor_hoist_left").id, 0])
-        k_d, k_s = 2.0 / self.r_d, 1.0 / r_s  # rad per m of descent
-        self.k_d = k_d
-        self.mass = payload_mass
-        self.m_eff = payload_mass + 2 * self.J_d * k_d ** 2 + 4 * J_s * k_s ** 2  # kg
-        self.W = payload_mass * G
-        self.F_fr = 2 * self.fr_d * k_d + 4 * fr_s * k_s  # N at the load
-
-    def free_fall(self) -> float:
-        """Downward acceleration (m/s^2) with no drive torque and no brake."""
-        return (self.W - self.F_fr) / self.m_eff
-
-    def braking(self, tau_b: float) -> float:
-        """Deceleration (m/s^2) of a descent with both brakes slipping at tau_b (N m at the motor shafts)."""
-        return (2 * self.U * tau_b * self.k_d + self.F_fr - self.W) / self.m_eff
+def _fall(payload_mass: float) -> RigidFall:
+    """The STS crane's drum-rope-load system in load coordinates (quaycrane_mj.loadcases.fall)."""
+    return RigidFall(STS, payload_mass, G)
 
 
 @pytest.mark.parametrize("integ", DRIVES, ids=IDS)
@@ -80,7 +45,7 @@ def test_a_de_energised_motor_with_no_load_keeps_its_speed(integ):
     after = t >= 1.0
     assert sum(res[f"{c}_tension"][after].max() for c in CABLES) == 0.0  # slack: no load torque on the drums
     assert np.abs(res["motor_hoist_left_torque"][after]).max() == 0.0
-    f = Fall(res.info["payload_mass"])
+    f = _fall(res.info["payload_mass"])
     w0 = w[after][0]
     assert w0 == pytest.approx(-60.0 / f.U, rel=0.02)  # it was running at the command (less the slip)
     closed = w0 + f.fr_d / f.J_d * (t[after] - 1.0)  # friction opposes the (negative) speed
@@ -106,7 +71,7 @@ def test_power_off_holding_the_load_lets_it_fall(integ):
     same instant the drum stays still."""
     cmd = qc.MotorCommand(speed=[[0.0, 0.0]], power=[[0.0, 1], [0.5, 0]])
     res = qc.simulate(STS, duration=3.5, spreader_height=30.0, record_rate=1000, motors=_both(cmd), **integ)
-    f = Fall(res.info["payload_mass"])
+    f = _fall(res.info["payload_mass"])
     t, w = res.time, res["drum_left_speed"]
     i = int(np.searchsorted(t, 0.5))
     T = res["cable_front_5_tension"] + res["cable_back_5_tension"]  # the two ropes off drum_left
@@ -137,7 +102,7 @@ def _estop(drives="exact", **override):
 def _closed_form_stop(res, kw, te=8.0):
     """v0 at the command (the drums' v_h), free fall over the delay, then the brakes' deceleration to 0."""
     cmd = kw["motors"]["motor_hoist_left"]
-    f = Fall(res.info["payload_mass"])
+    f = _fall(res.info["payload_mass"])
     v0 = -float(hoist_speed(res)[np.searchsorted(res.time, te)])
     td, a1, a2 = cmd.brake_delay, f.free_fall(), f.braking(cmd.brake_torque)
     v1 = v0 + a1 * td
