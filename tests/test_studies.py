@@ -349,14 +349,14 @@ class _KillsItsWorker:
 
 def test_a_dead_worker_loses_only_its_runs_and_the_rest_are_kept():
     from quaycrane_mj.scenario import load_scenario
-    from quaycrane_mj.studies.execute import LostRuns, local_pool
+    from quaycrane_mj.studies.execute import Executor, LostRuns
 
     c = load_scenario(BASE, ["duration=0.01", "video.enabled=false"])
     batch_list = [[Task("000", c, "x/000", "y", (), False)], [Task("001", _KillsItsWorker(), "x/001", "y", (), False)],
                   [Task("002", c, "x/002", "y", (), False)], [Task("003", c, "x/003", "y", (), False)]]
     got = []
-    with pytest.raises(LostRuns) as e:
-        for outcomes in local_pool(batch_list, workers=2):
+    with pytest.raises(LostRuns) as e, Executor(2) as ex:
+        for outcomes in ex.run(batch_list):
             got += [o.id for o in outcomes if o.status == "ok"]
     assert "001" in e.value.ids and "worker process died" in str(e.value)
     assert sorted(got + e.value.ids) == ["000", "001", "002", "003"]  # every run either came back or is listed

@@ -193,16 +193,6 @@ def _pool_outcomes(pool, batch_list: Sequence[Sequence[Task]]) -> Iterator[list[
             f.cancel()
 
 
-def local_pool(batch_list: Sequence[Sequence[Task]], workers: int) -> Iterator[list[Outcome]]:
-    """Run the batches on ``workers`` local processes (from a fork server: no state inherited from the driver).
-
-    Raises:
-        LostRuns: A worker process died; the runs not finished are listed.
-    """
-    with Executor(workers) as ex:
-        yield from ex.run(batch_list)
-
-
 def import_ray():
     """``import ray``, or a :class:`~quaycrane_mj.studies.spec.SweepError` saying how to install it."""
     from .spec import SweepError
@@ -263,7 +253,7 @@ def ray_tasks(batch_list: Sequence[Sequence[Task]], ray) -> Iterator[list[Outcom
         raise LostRuns(lost, why)
 
 
-def _warm() -> None:
+def _start_worker() -> None:
     """A worker's first task, submitted when the pool is made: it forks the worker (the fork server's
     imports done) while the driver validates the sweep's points."""
 
@@ -320,7 +310,8 @@ class Executor:
         try:
             pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=_context(mp),
                                           initializer=_worker_init)
-            self._warmups = [pool.submit(_warm) for _ in range(self.workers)]
+            for _ in range(self.workers):
+                pool.submit(_start_worker)
         except Exception as e:  # noqa: BLE001 (no processes here: the sweep runs in this process instead)
             import warnings
 
@@ -392,14 +383,3 @@ class Executor:
             self._ray.shutdown()
             if self.on_ray_stop is not None:
                 self.on_ray_stop(time.perf_counter() - t1)
-
-
-def execute(batch_list: Sequence[Sequence[Task]], *, workers: int, ray_address: str | None | bool = False,
-            on_ray_start: Callable[[float], None] | None = None,
-            on_ray_stop: Callable[[float], None] | None = None) -> Iterator[list[Outcome]]:
-    """Run the batches on the chosen executor (an :class:`Executor` for just this call), yielding each
-    batch's outcomes as it finishes. Arguments as :class:`Executor`'s."""
-    if ray_address is False and workers > 1:
-        workers = min(workers, len(batch_list)) or 1
-    with Executor(workers, ray_address=ray_address, on_ray_start=on_ray_start, on_ray_stop=on_ray_stop) as ex:
-        yield from ex.run(batch_list)
