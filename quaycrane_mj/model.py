@@ -8,7 +8,6 @@ a name up.
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import difflib
 import hashlib
@@ -17,6 +16,8 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+
+from ._compiled import compiled
 
 #: The names scripts and users rely on (issue 2); a model missing one is rejected on load.
 REQUIRED_BODIES = ("trolley", "spreader", "drum_left", "drum_right")
@@ -347,50 +348,6 @@ class CraneModel:
         return int(self.model.jnt_dofadr[self.model.joint(joint).id])
 
 
-#: Compiled MJCFs of this process (:func:`_compiled`): a scenario's check, its dry run and its run
-#: load the same file three times; each compile is ~25 ms of a new process's start-up.
-_COMPILED: dict[tuple, mujoco.MjModel] = {}
-_COMPILED_MAX = 8
-
-
-def _files_signature(folder: Path, limit: int = 256) -> tuple | None:
-    """(name, size, mtime) of the files in ``folder`` and in its subfolders (one level: an ``assets/``
-    folder of meshes), so that an edit of the MJCF, of a file it includes or of an asset changes it.
-    None (do not cache) for a folder of more than ``limit`` files: a model kept among other things."""
-    out = []
-    try:
-        entries = sorted(folder.iterdir())
-        for p in entries:
-            if p.is_dir():
-                entries += sorted(p.iterdir())
-            if len(entries) > limit:
-                return None
-        for p in entries:
-            if p.is_file():
-                st = p.stat()
-                out.append((str(p), st.st_size, st.st_mtime_ns))
-    except OSError:
-        return None
-    return tuple(out)
-
-
-def _compiled(path: Path) -> mujoco.MjModel:
-    """``MjModel.from_xml_path(path)``, compiled once per process while neither the file nor anything in
-    its folder changes (a copy each call: the caller edits it)."""
-    path = Path(path).resolve()
-    sig = _files_signature(path.parent)
-    if sig is None:
-        return mujoco.MjModel.from_xml_path(str(path))
-    key = (str(path), sig)
-    m = _COMPILED.get(key)
-    if m is None:
-        m = mujoco.MjModel.from_xml_path(str(path))
-        if len(_COMPILED) >= _COMPILED_MAX:
-            _COMPILED.pop(next(iter(_COMPILED)))
-        _COMPILED[key] = m
-    return copy.copy(m)
-
-
 def mjcf_sha256(path: Path) -> str:
     """SHA-256 over the MJCF and the files it ``<include>``s (sorted by name), hex."""
     path = Path(path)
@@ -483,7 +440,7 @@ def load(path: str | Path, *, parameters: Mapping[str, float] | None = None,
             raise ModelError(str(e)) from None
         applied.update(done)
     try:
-        m = spec.compile() if spec is not None else _compiled(path)
+        m = spec.compile() if spec is not None else compiled(path)
     except ValueError as e:
         edited = f" with {', '.join(f'{k} = {v:g}' for k, v in applied.items())}" if applied else ""
         raise ModelError(f"{path}{edited}: MuJoCo could not compile it: {e}") from None
