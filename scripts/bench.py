@@ -85,17 +85,12 @@ def stats(values):
 
 
 def python_loop_s(n: int = 5_000_000, repeats: int = 3) -> float:
-    """The machine's speed now: a fixed pure-Python loop (s, the fastest of ``repeats``). This machine's
-    host is shared and its speed drifts by tens of percent over an hour: compare timings taken at
-    similar values of this number, or scale them by it."""
-    best = math.inf
-    for _ in range(repeats):
-        t = time.perf_counter()
-        s = 0
-        for i in range(n):
-            s += i
-        best = min(best, time.perf_counter() - t)
-    return best
+    """The machine's speed now: the fastest of ``repeats`` runs of a fixed pure-Python loop (s,
+    :func:`quaycrane_mj.studies.benchmark.python_loop_seconds`). This machine's host is shared and its
+    speed drifts by tens of percent over an hour: compare timings taken at similar values of this number."""
+    from quaycrane_mj.studies.benchmark import python_loop_seconds
+
+    return min(python_loop_seconds(n) for _ in range(repeats))
 
 
 def machine() -> dict:

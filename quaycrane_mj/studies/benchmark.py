@@ -47,7 +47,9 @@ def _timed(sweep: Path, out: Path, **kw) -> dict:
             "ray_shutdown_s": rep.ray_shutdown}
 
 
-def _loop(n: int = 10_000_000) -> float:
+def python_loop_seconds(n: int = 10_000_000) -> float:
+    """Seconds of a fixed pure-Python loop of ``n`` additions: the machine's speed at this moment (this
+    machine's host is shared and its speed drifts; scripts/bench.py prints it beside its timings)."""
     t = time.perf_counter()
     s = 0
     for i in range(n):
@@ -61,10 +63,10 @@ def two_process_scaling() -> float:
     start-up). 2.0 on two free cores; the ceiling of any 2-worker speed-up at that moment."""
     import multiprocessing as mp
 
-    alone = _loop()
+    alone = python_loop_seconds()
     with mp.get_context("spawn").Pool(2) as pool:
-        pool.map(_loop, [1000, 1000])  # the workers are up before the timed call
-        both = pool.map(_loop, [10_000_000, 10_000_000])
+        pool.map(python_loop_seconds, [1000, 1000])  # the workers are up before the timed call
+        both = pool.map(python_loop_seconds, [10_000_000, 10_000_000])
     return 2 * alone / max(both)
 
 
