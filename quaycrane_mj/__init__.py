@@ -9,8 +9,19 @@ Quick start::
     res["spreader_z"]
 """
 
+import atexit as _atexit
+import gc as _gc
 import os as _os
 import sys as _sys
+
+# A quick exit: at interpreter shutdown CPython runs full cyclic collections over every object still
+# alive, and numba, llvmlite, MuJoCo and pydantic leave ~1.4e5 of them, so a short run's process
+# spent 0.2-0.3 s just exiting (measured: 0.27 s of a 2.3 s paper run). Freezing them first (moving
+# them to the collector's permanent generation, which collections skip) ends the process at once; the
+# memory goes back to the OS as it would anyway. Only cyclic garbage's __del__ is skipped at exit,
+# which CPython never promised to run then (Python reference, object.__del__); files, atexit and
+# weakref.finalize callbacks are unaffected.
+_atexit.register(_gc.freeze)
 
 # Offscreen rendering: MuJoCo picks its GL backend when `mujoco` is first imported, so the choice is
 # made here, before any import of mujoco. EGL works headless, on Mesa's software EGL and on a GPU's

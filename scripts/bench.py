@@ -280,8 +280,11 @@ def cold_start(duration: float, repeats: int = 5) -> dict:
         out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--cold-child", repr(duration)],
                              capture_output=True, text=True, check=True)
         total = time.perf_counter() - w
+        ended = time.time()
         r = json.loads(out.stdout.strip().splitlines()[-1])
-        r.update(process_s=total, startup_s=total - r["simulate_s"], duration=duration, rtf=duration / total)
+        exit_s = max(0.0, ended - r.pop("end_wall"))  # the child's shutdown, after its last line
+        r.update(process_s=total, startup_s=total - r["simulate_s"] - exit_s, exit_s=exit_s, duration=duration,
+                 rtf=duration / total)
         runs.append(r)
     ranked = sorted(runs, key=lambda r: r["process_s"])
     return {**ranked[len(ranked) // 2], "all_process_s": [r["process_s"] for r in runs]}
@@ -291,7 +294,7 @@ def cold_child(duration: float) -> int:
     model, kw, _ = paper_scenario()
     t = time.perf_counter()
     qc.simulate(model, **{**kw, "duration": duration})
-    print(json.dumps({"simulate_s": time.perf_counter() - t}))
+    print(json.dumps({"simulate_s": time.perf_counter() - t, "end_wall": time.time()}), flush=True)
     return 0
 
 
@@ -683,7 +686,8 @@ def table(r) -> str:
     allp = cp.get("all_process_s", [cp["process_s"]])
     L.append(f"cold start, a new process (the median of {len(allp)}: {', '.join(f'{x:.2f}' for x in allp)} s): start-up "
              f"and imports {cp['startup_s']:.2f} s + simulate() {cp['simulate_s']:.2f} s "
-             f"(model, statics, kernels from the cache, the run) = {cp['process_s']:.2f} s, real-time factor "
+             f"(model, statics, kernels from the cache, the run) + exit {cp.get('exit_s', 0.0):.2f} s "
+             f"= {cp['process_s']:.2f} s, real-time factor "
              f"{cp['rtf']:.2f}; setup of a run in a warm process {fu['setup_s'] * 1e3:.0f} ms")
     pl, ms = r["profile"]["loop"], r["profile"]["mujoco_stages_us"]
     if pl["available"]:

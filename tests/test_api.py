@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 
 import numpy as np
@@ -154,3 +155,30 @@ def test_lowering_into_the_floor_stops_there():
     assert -1e-3 < z < 0  # caught in the step it crossed (0.0785 m/s x 1e-4 s = 8 micrometres a step)
     # from 0.3 m the lowest point (0.095 m below the mass centre) is 0.205 m up: about 0.205 / 0.0785 s
     assert e.value.time == pytest.approx(0.205 / 0.0785, rel=0.05)
+
+
+def test_a_process_that_imported_the_package_exits_without_collecting(tmp_path):
+    """quaycrane_mj freezes the collector at exit (0.3 s of a short run's process went into shutdown's
+    collections): at exit the objects are in the permanent generation, and what a script leaves to exit
+    still happens (atexit callbacks, weakref.finalize, a file closed by the end of the script)."""
+    import subprocess
+    import sys
+    import textwrap
+
+    out = tmp_path / "out.txt"
+    script = textwrap.dedent(f"""
+        import atexit, gc, sys, tempfile
+        atexit.register(lambda: print("FROZEN", gc.get_freeze_count(), flush=True))  # runs after the package's
+        import quaycrane_mj as qc
+        tmp = tempfile.TemporaryDirectory()  # removed at exit by weakref.finalize
+        print("TMP", tmp.name, flush=True)
+        qc.simulate({str(SCENE)!r}, duration=0.01, timestep=1e-4)
+        f = open({str(out)!r}, "w"); f.write("written")
+    """)
+    o = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)
+    assert o.returncode == 0, o.stderr[-2000:]
+    frozen = int(o.stdout.split("FROZEN")[1].split()[0])
+    assert frozen > 10_000  # numba, MuJoCo and pydantic leave ~1e5 objects
+    assert out.read_text() == "written"
+    tmpdir = o.stdout.split("TMP")[1].split()[0]
+    assert not os.path.exists(tmpdir)
