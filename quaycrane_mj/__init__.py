@@ -31,10 +31,23 @@ if _sys.platform.startswith("linux"):
 
 __version__ = "0.1.0"
 
-from .commands import MotorCommand, Wind  # noqa: E402
-from .model import CraneModel, ModelError, load, parameter_table  # noqa: E402
-from .resources import models, scenarios  # noqa: E402
-from .simulate import LimitReached, SimResult, SimulationError, TimestepError, simulate  # noqa: E402
+# The collector during and after the import: numba, llvmlite, MuJoCo and numpy create ~1.4e5 objects
+# (modules, classes, numba's type registry) that live as long as the process. Importing them with the
+# collector on ran ~220 collections (0.08 s), and every later full collection re-scanned them all:
+# 0.14-0.17 s of a new process's paper run went into the collector, 0.01 s with the import done with
+# it paused and its objects then frozen (moved to the permanent generation, which collections skip;
+# gc.freeze's documented use). A user's own gc.disable() stays in force.
+_gc_was_enabled = _gc.isenabled()
+_gc.disable()
+try:
+    from .commands import MotorCommand, Wind  # noqa: E402
+    from .model import CraneModel, ModelError, load, parameter_table  # noqa: E402
+    from .resources import models, scenarios  # noqa: E402
+    from .simulate import LimitReached, SimResult, SimulationError, TimestepError, simulate  # noqa: E402
+finally:
+    _gc.freeze()
+    if _gc_was_enabled:
+        _gc.enable()
 
 __all__ = ["CraneModel", "LimitReached", "ModelError", "MotorCommand", "SimResult", "SimulationError", "TimestepError", "Wind", "load",
            "models", "parameter_table", "scenarios", "simulate", "__version__"]

@@ -182,3 +182,17 @@ def test_a_process_that_imported_the_package_exits_without_collecting(tmp_path):
     assert out.read_text() == "written"
     tmpdir = o.stdout.split("TMP")[1].split()[0]
     assert not os.path.exists(tmpdir)
+
+
+@pytest.mark.parametrize("user_disabled", [False, True])
+def test_the_import_freezes_its_objects_and_leaves_the_collector_as_it_was(user_disabled):
+    import subprocess
+    import sys
+
+    script = ("import gc\n" + ("gc.disable()\n" if user_disabled else "")
+              + "import quaycrane_mj\nprint('FROZEN', gc.get_freeze_count(), 'ENABLED', gc.isenabled())\n")
+    o = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)
+    assert o.returncode == 0, o.stderr[-2000:]
+    words = o.stdout.split()
+    assert int(words[1]) > 10_000  # numba's, MuJoCo's and numpy's import-time objects
+    assert words[3] == str(not user_disabled)
