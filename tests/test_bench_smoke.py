@@ -29,7 +29,10 @@ def test_bench_quick_writes_its_json(tmp_path):
         assert r["floor"][key]["median"] > 0, key
     assert r["full"]["compiled_us"]["median"] > 0 and r["full"]["python_engine_us"] >= 0
     assert r["full"]["engines_bit_identical"] is True
-    assert set(r["ratio"]) == {"full_over_bare_mj_step", "full_over_rollout", "full_over_bare_same_options"}
+    assert set(r["ratio"]) == {"full_over_bare_mj_step", "full_over_rollout", "full_over_bare_same_options",
+                               "best_full_over_bare_mj_step"}
+    assert r["rtf"]["paper_timestep"]["rtf_best"] >= r["rtf"]["paper_timestep"]["rtf"]  # best of the repeats
+    assert r["rtf"]["cold_process_best"] >= r["rtf"]["cold_process"]
     assert r["rtf"]["paper_timestep"]["rtf"] > 0 and r["rtf"]["default_timestep"]["rtf"] > 0
     assert r["render"]["renderer"]["fps"] > 0 and r["render"]["video"]["frames"] > 0
     assert "available" in r["profile"]["loop"] and r["profile"]["mujoco_stages_us"]["step"] > 0
@@ -43,4 +46,6 @@ def test_bench_quick_writes_its_json(tmp_path):
         else:
             assert row["diverged_at"] >= 0
     assert rows[0]["status"] == "ok"  # the reference
-    assert set(r["targets"]) == {"full_over_bare_le_1_5", "rtf_ge_10", "cold_rtf_ge_5", "video_adds_no_more_than_frames"}
+    assert set(r["targets"]) == {"full_over_bare_le_1_5", "rtf_ge_10", "cold_rtf_ge_5", "video_adds_no_more_than_frames",
+                                 "at_median"}
+    assert set(r["targets"]["at_median"]) == {"full_over_bare_le_1_5", "rtf_ge_10", "cold_rtf_ge_5"}
