@@ -37,7 +37,6 @@ dynamics in the model (gain scheduling only).
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 

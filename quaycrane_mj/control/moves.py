@@ -221,7 +221,7 @@ def plan(moves: Sequence[Move], drive: Drive, *, trolley_y: float, spreader_heig
         start = prev_end + float(mv.delay) if mv.start is None else float(mv.start)
         if mv.delay < 0 or start < 0:
             raise MoveError(f"{k}.{'delay' if mv.start is None else 'start'}",
-                            f"a move cannot start before t = 0 or wait a negative time")
+                            "a move cannot start before t = 0 or wait a negative time")
         if start < axis_free[mv.axis] - 1e-12:
             raise MoveError(f"{k}.start", f"{start:g} s: the previous {mv.axis} move runs until "
                                           f"{axis_free[mv.axis]:g} s; start it at or after that")

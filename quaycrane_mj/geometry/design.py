@@ -271,9 +271,9 @@ def _rotor_radius(body: str, belts: bool) -> DesignParameter:
             return lambda m, f=v / old: _scale_fixed_coefs(m, body, f)
         return None
 
-    follows = (f"its cylinder geom; its belts' coefficients (the belt ratio)" if belts else
-               f"its cylinder geom; the cable sites in its mount move onto the new rim; the cables' payout "
-               f"(routing) uses it")
+    follows = ("its cylinder geom; its belts' coefficients (the belt ratio)" if belts else
+               "its cylinder geom; the cable sites in its mount move onto the new rim; the cables' payout "
+               "(routing) uses it")
     return DesignParameter(f"{body}.radius", "m", f"radius of {body}", follows, get, set_)
 
 

@@ -38,7 +38,6 @@ def total_rope_force(res) -> np.ndarray:
 def _crane(res):
     info = res.info
     path = info["model"]
-    from ..model import load as _load  # noqa: F401  (the same loader the run used)
 
     base = load(path)
     table = parameter_table(base.model)
