@@ -21,6 +21,7 @@ import numpy as np
 from . import __version__
 from .commands import MotorCommand, Wind
 from .engine import STOP_DIVERGED, STOP_PLUGIN, STOP_WARNING, _diverged, run_compiled, run_python, warning_counters
+from .geometry.derived import trolley_rail
 from .model import MOTORS, CraneModel, load
 from .plugins import REGISTRY, plugin_parameters
 from .plugins.base import RunInputs, step_data
@@ -195,9 +196,7 @@ def trolley_travel_of(crane: CraneModel, trolley_position: float) -> float:
     Raises:
         ValueError: ``trolley_position`` is not a finite number on the rail (the travel joint's range).
     """
-    m = crane.model
-    j = m.joint("trolley_travel").id
-    y0 = float(m.body_pos[m.jnt_bodyid[j], 1])
+    y0, lo, hi = trolley_rail(crane.model)
     try:
         y = float(trolley_position)
     except (TypeError, ValueError):
@@ -205,14 +204,11 @@ def trolley_travel_of(crane: CraneModel, trolley_position: float) -> float:
     if not math.isfinite(y):
         raise ValueError(f"trolley_position = {trolley_position!r}: must be a finite world Y in m on the rail, "
                          f"e.g. {y0:g} (the MJCF's)")
-    travel = y - y0
-    if m.jnt_limited[j]:
-        lo, hi = (float(x) for x in m.jnt_range[j])
-        if not lo <= travel <= hi:
-            raise ValueError(f"trolley_position = {y:g} m is off the rail: the trolley's world Y must be within "
-                             f"{y0 + lo:g} .. {y0 + hi:g} m (trolley_travel range {lo:g} .. {hi:g} m from the MJCF's "
-                             f"y = {y0:g} m); give a position within it")
-    return travel
+    if lo is not None and not lo <= y <= hi:
+        raise ValueError(f"trolley_position = {y:g} m is off the rail: the trolley's world Y must be within "
+                         f"{lo:g} .. {hi:g} m (trolley_travel range {lo - y0:g} .. {hi - y0:g} m from the MJCF's "
+                         f"y = {y0:g} m); give a position within it")
+    return y - y0
 
 
 def simulate(model: str | Path | CraneModel, *, duration: float, timestep: float | None = None,

@@ -86,6 +86,17 @@ def hoist_range(m: mujoco.MjModel) -> HoistRange:
     return HoistRange(lowest=floor + (z_c2 - s_lo), highest=t_lo - (s_hi - z_c2), floor=floor, trolley_underside=t_lo)
 
 
+def trolley_rail(m: mujoco.MjModel) -> tuple[float, float | None, float | None]:
+    """The trolley's rail in world Y (m): ``(y0, lo, hi)``, with ``y0`` the trolley body's MJCF Y (world Y =
+    y0 + the ``trolley_travel`` slide's qpos) and ``lo .. hi`` the world Y its joint's range allows (None,
+    None where the joint is unlimited). Raises KeyError without a ``trolley_travel`` joint."""
+    j = m.joint("trolley_travel").id
+    y0 = float(m.body_pos[m.jnt_bodyid[j], 1])
+    if not m.jnt_limited[j]:
+        return y0, None, None
+    return y0, y0 + float(m.jnt_range[j][0]), y0 + float(m.jnt_range[j][1])
+
+
 def lift_per_shaft_radian(m: mujoco.MjModel, motor: str) -> float:
     """Rise of the spreader (m) per radian of ``motor``'s shaft, quasi-static (belt ratio, drum payout,
     rope shared by the falls): -sum of the cables' rest-length change / number of cables."""

@@ -127,19 +127,13 @@ def _trolley_travel(m, motor: str, spec: MotorSpec, duration: float,
             break
     if ratio is None or gear == 0:
         return None
+    from ..geometry.derived import shaft_angle
+
     speed = np.asarray(spec.speed, float)
     times = np.union1d(np.linspace(0.0, duration, 4001), speed[:, 0][speed[:, 0] <= duration])
-    w0 = np.interp(times, speed[:, 0], speed[:, 1])
-    if isinstance(spec.brake, bool):
-        held = np.full(times.shape, spec.brake)
-    else:
-        b = np.asarray(spec.brake, float)
-        idx = np.searchsorted(b[:, 0], times, side="right") - 1
-        held = np.where(idx >= 0, b[np.maximum(idx, 0), 1] > 0.5, False)
-    v = np.where(held, 0.0, w0) * ratio / gear
     if q0 is None:
         q0 = float(m.qpos0[m.jnt_qposadr[travel]])
-    q = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(times))]) + q0
+    q = shaft_angle(times, speed, spec.brake) * (ratio / gear) + q0
     return float(q.min()), float(q.max())
 
 
@@ -148,24 +142,22 @@ def _trolley_start_problem(m, sc: Scenario) -> Problem | float | None:
     start), or the Problem of a start off the rail. The rail is the ``trolley_travel`` joint's range, which
     the MJCF sets where the trolley's wheels reach the rail's ends (the spreader hangs under the trolley, so
     it needs nothing more of the rail); world Y = the trolley body's MJCF Y + travel."""
+    from ..geometry.derived import trolley_rail
+
     y = sc.initial.trolley_position
     if y is None:
         return None
     try:
-        j = m.joint("trolley_travel").id
+        y0, lo, hi = trolley_rail(m)
     except KeyError:
         return None  # the model check reports a crane without the travel joint
-    y0 = float(m.body_pos[m.jnt_bodyid[j], 1])
-    if not m.jnt_limited[j]:
-        return float(y) - y0
-    lo, hi = (y0 + float(x) for x in m.jnt_range[j])
-    if lo <= y <= hi:
+    if lo is None or lo <= y <= hi:
         return float(y) - y0
     end = "+Y" if y > hi else "-Y"
     return Problem("initial.trolley_position", y,
                    f"puts the trolley off the rail (past its {end} end): the trolley's world Y must be within "
-                   f"{lo:.6g} .. {hi:.6g} m (the trolley_travel joint's range {float(m.jnt_range[j][0]):g} .. "
-                   f"{float(m.jnt_range[j][1]):g} m from the MJCF's y = {y0:g} m); give a position on the rail, "
+                   f"{lo:.6g} .. {hi:.6g} m (the trolley_travel joint's range {lo - y0:g} .. "
+                   f"{hi - y0:g} m from the MJCF's y = {y0:g} m); give a position on the rail, "
                    f"or leave the key out to start at the MJCF's",
                    _snippet(["initial", "trolley_position"], float(f"{min(max(y, lo), hi):.6g}")))
 
