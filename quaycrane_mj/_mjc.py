@@ -53,6 +53,8 @@ mj_applyFT = _t.ExternalFunction("mj_applyFT", _t.void(_p, _p, _p, _p, _p, _i, _
 #: MuJoCo's profiler hook (``mjcb_time``), which the bindings set: with it, every step reads the
 #: clock about thirty times to fill ``data.timer``.
 _mjcb_time = ctypes.c_void_p.in_dll(_lib, "mjcb_time")
+#: MuJoCo's control callback: called from the actuation stage, so that stage stays on while one is set.
+_mjcb_control = ctypes.c_void_p.in_dll(_lib, "mjcb_control")
 _hook_lock = threading.Lock()
 _hook_users = 0  # fast_options contexts open now (in any thread); the first saves the hook, the last restores it
 _hook_saved = None
@@ -73,6 +75,25 @@ def contacts_possible(m: mujoco.MjModel) -> bool:
     return bool(any_type & any_affin)
 
 
+def actuators_inert(m: mujoco.MjModel) -> bool:
+    """Whether no actuator can make a force, whatever its ``ctrl`` and ``act``: every gain is a fixed 0
+    and every bias an affine one with zero coefficients (or none), no actuator plugin. After the exact
+    drive chains take the motors over, the crane's actuators are (``Motor.taken_over``)."""
+    if m.nu == 0:
+        return True
+    fixed, none, affine = (int(mujoco.mjtGain.mjGAIN_FIXED), int(mujoco.mjtBias.mjBIAS_NONE),
+                           int(mujoco.mjtBias.mjBIAS_AFFINE))
+    for i in range(m.nu):
+        if int(m.actuator_gaintype[i]) != fixed or m.actuator_gainprm[i, 0] != 0.0:
+            return False
+        bt = int(m.actuator_biastype[i])
+        if bt != none and (bt != affine or (m.actuator_biasprm[i, :3] != 0.0).any()):
+            return False
+        if int(m.actuator_plugin[i]) >= 0:
+            return False
+    return True
+
+
 class fast_options:
     """Run MuJoCo without per-step work whose results nothing reads; the trajectory is unchanged.
 
@@ -84,19 +105,28 @@ class fast_options:
       to end puts it back);
     * collision detection is off (``mjDSBL_CONTACT``) where :func:`contacts_possible` is False
       (the crane's geoms are visual, contype = conaffinity = 0: there is nothing to find);
+    * with ``activations_owned=True`` (the caller's word that something else sets every ``data.act``
+      after each step, as the exact drive chains do), MuJoCo's actuation stage is off
+      (``mjDSBL_ACTUATION``) where :func:`actuators_inert` holds and no ``mjcb_control`` is set:
+      inert actuators add 0 to ``qfrc_actuator`` either way, and the activation update that the
+      stage would feed is overwritten. About 5 % of MuJoCo's step here (0.7 us of 13 us, paired).
+      Decided again after each stop, where a callback may have changed the model;
     * with ``sensors=False``, MuJoCo's sensors are off (``mjDSBL_SENSOR``): nothing that the loop
       records reads ``data.sensordata``. At each stop the options are restored and ``mj_forward``
       evaluates the sensors for the current state, so a stop callback (a video frame) reads
       current sensor values; ``mj_forward`` leaves the warm start, hence the next step, unchanged.
       (After the loop, ``data.sensordata`` is that of the last stop.)
 
-    Sensors feed no force, collision finds nothing, the clock feeds nothing: every state, force and
+    Sensors feed no force, collision finds nothing, inert actuators push nothing, the clock feeds
+    nothing: every state, force and
     recorded number is the same bit for bit (``tests/test_fast_options.py``). Everything is restored
     on exit, also when the loop raises.
     """
 
-    def __init__(self, m: mujoco.MjModel, d: mujoco.MjData, *, sensors: bool = False):
+    def __init__(self, m: mujoco.MjModel, d: mujoco.MjData, *, sensors: bool = False,
+                 activations_owned: bool = False):
         self.m, self.d = m, d
+        self.activations_owned = activations_owned
         self.saved_flags = int(m.opt.disableflags)
         flags = self.saved_flags
         if not contacts_possible(m):
@@ -104,7 +134,14 @@ class fast_options:
         self.skip_sensors = not sensors and m.nsensor > 0
         if self.skip_sensors:
             flags |= int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
-        self.fast_flags = flags
+        self._flags = flags
+        self.fast_flags = self._decide()
+
+    def _decide(self) -> int:
+        """The fast flags for the model as it is now."""
+        if self.activations_owned and _mjcb_control.value is None and actuators_inert(self.m):
+            return self._flags | int(mujoco.mjtDisableBit.mjDSBL_ACTUATION)
+        return self._flags
 
     def __enter__(self) -> "fast_options":
         global _hook_users, _hook_saved
@@ -113,6 +150,7 @@ class fast_options:
                 _hook_saved = _mjcb_time.value
                 _mjcb_time.value = None
             _hook_users += 1
+        self.fast_flags = self._decide()
         self.m.opt.disableflags = self.fast_flags
         return self
 
@@ -132,4 +170,5 @@ class fast_options:
                 mujoco.mj_forward(self.m, self.d)
             on_stop(i)
         finally:
+            self.fast_flags = self._decide()
             self.m.opt.disableflags = self.fast_flags

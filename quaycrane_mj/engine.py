@@ -280,6 +280,15 @@ def _in_memory(body, kernels, names):
 # --------------------------------------------------------------------------------------------------
 # The two engines
 
+def activations_owned(m: mujoco.MjModel, plugins) -> bool:
+    """Whether the run's plugins set every ``data.act`` after each step themselves (``owned_activations``),
+    so that MuJoCo's own activation update is overwritten (see :class:`quaycrane_mj._mjc.fast_options`)."""
+    owned: set[int] = set()
+    for p in plugins:
+        owned.update(int(a) for a in p.owned_activations(m))
+    return owned >= set(range(m.na))
+
+
 def run_compiled(m, d, D, *, plugins, records, nsteps, every, recorder, stops, on_stop, limit, warning, wbase,
                  sensors=False):
     """Run the fused loop from step 0 to ``nsteps``, pausing before each step in ``stops``.
@@ -302,7 +311,7 @@ def run_compiled(m, d, D, *, plugins, records, nsteps, every, recorder, stops, o
     rec_row = np.array([recorder.rows], dtype=np.int64)
     bounds = [s for s in stops if 0 < s <= nsteps] + [nsteps + 1]
     dt = float(m.opt.timestep)
-    with fast_options(m, d, sensors=sensors) as fast:
+    with fast_options(m, d, sensors=sensors, activations_owned=activations_owned(m, plugins)) as fast:
         i0 = 0
         for i1 in bounds:
             if i1 <= i0:
@@ -326,7 +335,7 @@ def run_python(m, d, D, *, plugins, nsteps, every, recorder, stops, on_stop, lim
     pre = [(i, p.before_step) for i, p in enumerate(plugins) if kernel_of(p) is not None]
     post = [p.after_step for p in plugins if kernel_of(p, "post_kernel") is not None]
     stops = [s for s in stops if 0 < s <= nsteps]
-    with fast_options(m, d, sensors=sensors) as fast:
+    with fast_options(m, d, sensors=sensors, activations_owned=activations_owned(m, plugins)) as fast:
         k = 0
         for i in range(nsteps + 1):
             if k < len(stops) and stops[k] == i:

@@ -179,6 +179,13 @@ class Plugin:
         """Switch off the native elements this plugin replaces (called once, before the statics)."""
         self.zero_fields(model, self.taken_over(model))
 
+    def owned_activations(self, model: mujoco.MjModel) -> Iterable[int]:
+        """Addresses in ``data.act`` that this plugin's ``post_kernel`` sets after every step, replacing
+        MuJoCo's own activation update (the exact drive chains: eq. 1's torque). Where every activation
+        is owned and no actuator makes a force (:func:`quaycrane_mj._mjc.actuators_inert`), the loop
+        runs without MuJoCo's actuation stage."""
+        return ()
+
     @staticmethod
     def zero_fields(model: mujoco.MjModel, fields: Mapping[str, np.ndarray]) -> None:
         for field, idx in fields.items():

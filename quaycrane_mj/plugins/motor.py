@@ -161,6 +161,13 @@ class AsynchronousMotors(Plugin):
             self.state, self.chain_info, self._chain_of = build_chains(model, data, self.chains, self)
             self.zero_fields(model, self.taken_over(model))
 
+    def owned_activations(self, model: mujoco.MjModel):
+        """Exact mode: every chain motor's torque state, which the chains' post kernel writes each step."""
+        if self.drives != "exact" or self.state is None:
+            return ()
+        S = self.state
+        return [int(S.act_adr[c, k]) for c in range(S.nc) for k in range(S.nmot[c])]
+
     # -- run lifetime ----------------------------------------------------------------------------
     def reset(self, model: mujoco.MjModel, data: mujoco.MjData, init=None) -> None:
         """Start the motors at the statics' holding torques (N m; 0 without ``init``) and apply the
