@@ -9,7 +9,9 @@ exactly and drop out. The modes are those of ``M^-1 K`` with ``M`` MuJoCo's join
 ``K = sum k row row^T`` over the explicit springs (each plugin lists its own,
 :meth:`~quaycrane_mj.plugins.base.Plugin.springs`): a true small-oscillation analysis, not a diagonal
 estimate. Stiff explicit dampers (the rotors' regularised friction, M_fr / omega_s) count with their
-rate c / m, which has the same limit 2 / rate.
+rate c / m, which has the same limit 2 / rate; so do MuJoCo's own dampers where the model's integrator
+treats them explicitly (``Euler``: tendon damping, and joint damping with ``eulerdamp`` disabled; the
+implicit integrators put all of them into their solve).
 """
 
 from __future__ import annotations
@@ -62,6 +64,36 @@ def native_springs(m: mujoco.MjModel) -> list[tuple[float, np.ndarray, str]]:
     return out
 
 
+def _tendon_row(m: mujoco.MjModel, d: mujoco.MjData, t: int) -> np.ndarray:
+    """Tendon ``t``'s length change per generalised velocity (dL/dq, length nv) at the state in ``d``."""
+    row = np.zeros(m.nv)
+    J = np.asarray(d.ten_J)
+    if J.ndim == 2:  # dense (older MuJoCo)
+        return J[t].copy()
+    adr, nnz = int(m.ten_J_rowadr[t]), int(m.ten_J_rownnz[t])
+    row[m.ten_J_colind[adr:adr + nnz]] = J[adr:adr + nnz]
+    return row
+
+
+def native_damper_rates(m: mujoco.MjModel, d: mujoco.MjData, Minv: np.ndarray) -> list[tuple[float, str]]:
+    """MuJoCo's own dampers that the model's integrator treats explicitly, as ``(c r^T M^-1 r, what)``
+    (1/s; explicit limit 2 / rate): under ``Euler`` the tendon dampers (and the joint dampers where
+    ``eulerdamp`` is disabled); none under ``implicit``/``implicitfast``, which solve for them."""
+    if int(m.opt.integrator) != int(mujoco.mjtIntegrator.mjINT_EULER):
+        return []
+    out = []
+    for t in range(m.ntendon):
+        if m.tendon_damping[t] > 0:
+            r = _tendon_row(m, d, t)
+            out.append((float(m.tendon_damping[t]) * float(r @ Minv @ r), f"tendon {m.tendon(t).name} damping"))
+    if m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_EULERDAMP:
+        for j in range(m.nv):
+            if m.dof_damping[j] > 0:
+                out.append((float(m.dof_damping[j]) * float(Minv[j, j]),
+                            f"joint {m.joint(m.dof_jntid[j]).name} damping"))
+    return out
+
+
 def stability_estimate(m: mujoco.MjModel, d: mujoco.MjData, plugins) -> StabilityEstimate:
     """The stiffest explicit mode at the state in ``d`` (see the module docstring)."""
     M = np.zeros((m.nv, m.nv))
@@ -91,6 +123,8 @@ def stability_estimate(m: mujoco.MjModel, d: mujoco.MjData, plugins) -> Stabilit
     for p in plugins:
         for rate, what in p.rates(m, d, Mdiag):
             best = max(best, (float(rate), what))
+    for rate, what in native_damper_rates(m, d, np.linalg.inv(M)):
+        best = max(best, (rate, what))
     omega, element = best
     return StabilityEstimate(omega=omega, element=element,
                              max_timestep=STABILITY_MARGIN * 2.0 / omega if omega > 0 else math.inf)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import shutil
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -23,6 +24,17 @@ def test_timestep_too_large_for_the_stiffest_mode_is_refused():
                                                r"(cable|tendon wheel)") as e:
         qc.simulate(SCENE, duration=0.01, timestep=1e-3, motors=PAPER_MOTORS)
     assert 1e-4 < e.value.max_timestep < 1e-3
+
+
+@pytest.mark.parametrize("integrator, named", [("EULER", True), ("IMPLICITFAST", False)])
+def test_the_stability_check_counts_the_dampers_the_integrator_leaves_explicit(integrator, named):
+    """Euler integrates MuJoCo's tendon dampers explicitly (h c r^T M^-1 r < 2); implicitfast solves for them.
+    A wheel damper 1e3 times the MJCF's (1.1e5 1/s) is then the stiffest explicit element under Euler only."""
+    crane = qc.model.load(SCENE)
+    crane.model.opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{integrator}")
+    crane.model.tendon_damping[crane.model.tendon("wheel_front").id] *= 1e3
+    stab = qc.simulate(crane, duration=1e-4, timestep=1e-5, record_rate=1e4, motors=PAPER_MOTORS).info["stability"]
+    assert ("tendon wheel_front damping" in stab["element"]) == named, stab
 
 
 def test_a_diverging_run_stops_with_time_and_cause():
