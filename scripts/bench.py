@@ -147,8 +147,17 @@ def timed_simulate(model, **kw):
     return res, time.perf_counter() - w, time.thread_time() - c
 
 
+#: The MuJoCo disable flags that the simulator's step loop ran under in :func:`capture_states`
+#: (``fast_options`` decides them per run: collision, sensors, and the actuation stage where the exact
+#: drive chains own the motors); the "under the loop's options" floor steps MuJoCo under the same.
+LOOP_FLAGS: list[int] = []
+
+
 def capture_states(model, kw, times):
-    """The run's own model (plugins' elements taken over) and MjData copies at the given times."""
+    """The run's own model (plugins' elements taken over) and MjData copies at the given times; the loop's
+    MuJoCo flags go into :data:`LOOP_FLAGS`."""
+    from quaycrane_mj import engine
+
     got = {"m": None, "d": []}
 
     def grab(m, d):
@@ -156,9 +165,19 @@ def capture_states(model, kw, times):
             got["m"] = copy.copy(m)
         got["d"].append(copy.copy(d))
 
+    class _Seen(fast_options):
+        def __enter__(self):
+            out = super().__enter__()
+            LOOP_FLAGS[:] = [int(self.fast_flags)]
+            return out
+
     duration = kw["duration"]
     rate = 1.0 / (times[1] - times[0]) if len(times) > 1 else 1.0 / duration
-    qc.simulate(model, **{**kw, "frame_rate": rate, "on_frame": grab})
+    real, engine.fast_options = engine.fast_options, _Seen
+    try:
+        qc.simulate(model, **{**kw, "frame_rate": rate, "on_frame": grab})
+    finally:
+        engine.fast_options = real
     return got["m"], got["d"]
 
 
@@ -174,6 +193,8 @@ def bare_loop(m, states, n, options=False, check=None):
     for d0 in states:
         d = copy.copy(d0)
         with fast_options(m, d) if options else _nothing():
+            if options and LOOP_FLAGS:
+                m.opt.disableflags = LOOP_FLAGS[0]  # exactly the loop's (restored on exit)
             t = time.perf_counter()
             for _ in range(n):
                 step(m, d)
@@ -491,10 +512,13 @@ def run(args) -> dict:
         "states": len(states), "states_t_first_last": [float(states[0].time), float(states[-1].time)],
         "nefc_min_max": [min(nefc), max(nefc)], "steps_per_state": n_bare, "nonfinite_from_states_t": bad,
         "rollout_warned_at_states_t": sorted(set(rollout_warned)),
+        "loop_disabled": [n for n, b in mujoco.mjtDisableBit.__members__.items() if n != "mjNDISABLE" and LOOP_FLAGS
+                          and LOOP_FLAGS[0] & int(b)],
         "note": "the run's own model (the plugins' MuJoCo elements switched off), from the paper run's states every "
                 "0.1 s, n steps each with that step's plugin forces and controls held (no plugin code runs); "
-                "fast_options: profiler clock off, collision skipped (no geom can collide), sensors skipped: the "
-                "options the simulator's loop runs with",
+                "fast_options: profiler clock off, collision skipped (no geom can collide), sensors skipped, and "
+                "the actuation stage off where the exact chains own the motors: the flags the simulator's loop ran "
+                "with (read from it)",
     })
     out["floor"] = floor
 

@@ -29,6 +29,8 @@ def test_bench_quick_writes_its_json(tmp_path):
         assert r["floor"][key]["median"] > 0, key
     assert r["full"]["compiled_us"]["median"] > 0 and r["full"]["python_engine_us"] >= 0
     assert r["full"]["engines_bit_identical"] is True
+    # the "same options" floor steps MuJoCo under the loop's own flags: exact drives own the actuators
+    assert {"mjDSBL_CONTACT", "mjDSBL_ACTUATION"} <= set(r["floor"]["loop_disabled"]), r["floor"]["loop_disabled"]
     assert set(r["ratio"]) == {"full_over_bare_mj_step", "full_over_rollout", "full_over_bare_same_options",
                                "best_full_over_bare_mj_step"}
     assert r["rtf"]["paper_timestep"]["rtf_best"] >= r["rtf"]["paper_timestep"]["rtf"]  # best of the repeats
