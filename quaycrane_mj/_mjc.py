@@ -118,9 +118,8 @@ class fast_options:
       (After the loop, ``data.sensordata`` is that of the last stop.)
 
     Sensors feed no force, collision finds nothing, inert actuators push nothing, the clock feeds
-    nothing: every state, force and
-    recorded number is the same bit for bit (``tests/test_fast_options.py``). Everything is restored
-    on exit, also when the loop raises.
+    nothing: every state, force and recorded number is the same bit for bit
+    (``tests/test_fast_options.py``). Everything is restored on exit, also when the loop raises.
     """
 
     def __init__(self, m: mujoco.MjModel, d: mujoco.MjData, *, sensors: bool = False,

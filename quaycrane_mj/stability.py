@@ -66,31 +66,34 @@ def native_springs(m: mujoco.MjModel) -> list[tuple[float, np.ndarray, str]]:
 
 def _tendon_row(m: mujoco.MjModel, d: mujoco.MjData, t: int) -> np.ndarray:
     """Tendon ``t``'s length change per generalised velocity (dL/dq, length nv) at the state in ``d``."""
-    row = np.zeros(m.nv)
     J = np.asarray(d.ten_J)
     if J.ndim == 2:  # dense (older MuJoCo)
         return J[t].copy()
+    row = np.zeros(m.nv)
     adr, nnz = int(m.ten_J_rowadr[t]), int(m.ten_J_rownnz[t])
     row[m.ten_J_colind[adr:adr + nnz]] = J[adr:adr + nnz]
     return row
 
 
-def native_damper_rates(m: mujoco.MjModel, d: mujoco.MjData, Minv: np.ndarray) -> list[tuple[float, str]]:
+def native_damper_rates(m: mujoco.MjModel, d: mujoco.MjData, M: np.ndarray) -> list[tuple[float, str]]:
     """MuJoCo's own dampers that the model's integrator treats explicitly, as ``(c r^T M^-1 r, what)``
-    (1/s; explicit limit 2 / rate): under ``Euler`` the tendon dampers (and the joint dampers where
-    ``eulerdamp`` is disabled); none under ``implicit``/``implicitfast``, which solve for them."""
-    if int(m.opt.integrator) != int(mujoco.mjtIntegrator.mjINT_EULER):
+    (1/s; explicit limit 2 / rate; ``M`` the joint-space inertia): under ``Euler`` the tendon dampers
+    (and the joint dampers where ``eulerdamp`` is disabled); none under ``implicit``/``implicitfast``,
+    which solve for them, or with the dampers disabled."""
+    flags = int(m.opt.disableflags)
+    if int(m.opt.integrator) != int(mujoco.mjtIntegrator.mjINT_EULER) or flags & mujoco.mjtDisableBit.mjDSBL_DAMPER:
         return []
+    tendons = [t for t in range(m.ntendon) if m.tendon_damping[t] > 0]
+    joints = [j for j in range(m.nv) if m.dof_damping[j] > 0] if flags & mujoco.mjtDisableBit.mjDSBL_EULERDAMP else []
+    if not tendons and not joints:
+        return []
+    Minv = np.linalg.inv(M)
     out = []
-    for t in range(m.ntendon):
-        if m.tendon_damping[t] > 0:
-            r = _tendon_row(m, d, t)
-            out.append((float(m.tendon_damping[t]) * float(r @ Minv @ r), f"tendon {m.tendon(t).name} damping"))
-    if m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_EULERDAMP:
-        for j in range(m.nv):
-            if m.dof_damping[j] > 0:
-                out.append((float(m.dof_damping[j]) * float(Minv[j, j]),
-                            f"joint {m.joint(m.dof_jntid[j]).name} damping"))
+    for t in tendons:
+        r = _tendon_row(m, d, t)
+        out.append((float(m.tendon_damping[t]) * float(r @ Minv @ r), f"tendon {m.tendon(t).name} damping"))
+    for j in joints:
+        out.append((float(m.dof_damping[j]) * float(Minv[j, j]), f"joint {m.joint(m.dof_jntid[j]).name} damping"))
     return out
 
 
@@ -123,7 +126,7 @@ def stability_estimate(m: mujoco.MjModel, d: mujoco.MjData, plugins) -> Stabilit
     for p in plugins:
         for rate, what in p.rates(m, d, Mdiag):
             best = max(best, (float(rate), what))
-    for rate, what in native_damper_rates(m, d, np.linalg.inv(M)):
+    for rate, what in native_damper_rates(m, d, M):
         best = max(best, (rate, what))
     omega, element = best
     return StabilityEstimate(omega=omega, element=element,
