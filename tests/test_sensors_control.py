@@ -102,3 +102,22 @@ def test_the_worked_example_scenario_validates():
     assert checked.scenario.controller.python == "pd_controller.py:PDController"
     link = checked.motors["motor_trolley"].controller
     assert link.rate == 100.0 and link.source.endswith("scripts/examples/pd_controller.py:PDController")
+
+
+def test_a_checked_scenario_with_a_stateful_controller_runs_the_same_twice():
+    """The built-in anti-sway controller keeps a Kalman estimate and an integral between ticks; the run
+    resets them (``reset()``), so simulating one checked scenario's kwargs twice gives the same run, as
+    the first did. Without the reset the second run started from the first one's estimate."""
+    from quaycrane_mj.scenario import load_scenario
+
+    from .conftest import ROOT
+
+    checked = load_scenario(ROOT / "scripts" / "move_cycle_feedback.yaml")
+    kw = {**checked.simulate_kwargs(), "duration": 0.3}
+    a = qc.simulate(str(checked.model_path), **kw)
+    ctrl = checked.motors["motor_trolley"].controller.controller
+    assert ctrl.core.started or ctrl._y_prev is not None  # the controller ran and holds state now
+    b = qc.simulate(str(checked.model_path), **kw)
+    for n in a.names:
+        assert np.array_equal(a[n], b[n]), n
+    assert not np.array_equal(a["motor_trolley_speed"], np.zeros_like(a["motor_trolley_speed"]))

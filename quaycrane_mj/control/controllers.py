@@ -8,6 +8,11 @@ commands (rad/s) to hold until the next tick (zero-order hold). The interface::
         def __init__(self, params: dict, setup: Setup): ...      # once, before the run
         def __call__(self, t: float, sensors: Mapping[str, np.ndarray],
                      planned: Mapping[str, float]) -> Mapping[str, float]: ...
+        def reset(self) -> None: ...                              # optional: at the start of every run
+
+A controller that keeps state between calls (a filter's estimate, an integral) should clear it in
+``reset()``: the run calls it before its first tick, so one controller object (the one a checked
+scenario's ``simulate_kwargs()`` holds) gives the same run every time it is simulated.
 
 ``sensors`` holds every MJCF ``<sensor>`` by name (its values, with the MJCF's ``noise`` as Gaussian
 noise, seeded by the scenario) and the crane's own signals: ``trolley_position`` (m, world Y, the
@@ -114,6 +119,11 @@ class AntiSwayController:
                              a_clip=float(p["a_clip"]), zeta=float(p["damping"]))
         self.ratio = setup.drive.trolley_ratio
         self.limit = setup.drive.max_motor_speed[TROLLEY_MOTOR]
+        self.reset()
+
+    def reset(self) -> None:
+        """Before a run: the filter's estimate, the feedback's integral and the last encoder reading cleared."""
+        self.core.reset()
         self._y_prev = None
 
     def __call__(self, t, sensors, planned):

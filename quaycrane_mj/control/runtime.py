@@ -11,7 +11,8 @@ replaces the scenario's speed table until the next tick; a zero-order hold). A r
 ``"brake:<motor>"`` engages or releases that brake at ``t_k`` (``AsynchronousMotors.set_brake``). A motor
 the controller leaves out of its answer keeps its last command (its planned table until it is first
 commanded). The wall time of every call is
-measured (``info["controller"]``: calls, mean and max seconds per call).
+measured (``info["controller"]``: calls, mean and max seconds per call). A controller with a ``reset()``
+method has it called at the start of every run, before its first tick.
 """
 
 from __future__ import annotations
@@ -106,6 +107,9 @@ class Controller(Plugin):
         self.h0 = self.link.setup.height_reference(0.0) if self.link.setup.height_reference else 0.0
         self._k = 0
         self.calls, self.wall, self.wall_max = 0, 0.0, 0.0
+        reset = getattr(self.link.controller, "reset", None)
+        if callable(reset):  # the controller's own state (a filter, an integral) starts afresh each run
+            reset()
 
     def stop_steps(self, dt, nsteps):
         self.dt = dt

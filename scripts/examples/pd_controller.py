@@ -16,7 +16,8 @@ loop (``position_gain``, 1/s) brings the trolley back onto its planned path afte
 goes to the motor as a synchronous speed through the drive's ratio, clipped to the motor's limit.
 
 The interface (quaycrane_mj.control.controllers): ``__init__(params, setup)`` once; then
-``__call__(t, sensors, planned)`` at each tick, returning ``{motor: rad/s}``.
+``__call__(t, sensors, planned)`` at each tick, returning ``{motor: rad/s}``; an optional ``reset()`` is
+called at the start of every run (this one keeps no state between ticks but a cache, so it has none).
 """
 
 from __future__ import annotations
