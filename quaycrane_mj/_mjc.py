@@ -134,7 +134,7 @@ class fast_options:
         if self.skip_sensors:
             flags |= int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
         self._flags = flags
-        self.fast_flags = self._decide()
+        self.fast_flags = flags  # decided in __enter__ and after each stop (:meth:`_decide`)
 
     def _decide(self) -> int:
         """The fast flags for the model as it is now."""

@@ -121,6 +121,16 @@ def rotor_radius_geom(m: mujoco.MjModel, body: str) -> int:
                      f"by the cable model) is that geom's size[0]; add <geom type=\"cylinder\" size=\"R L\"/>")
 
 
+def tendon_jacobian(m: mujoco.MjModel, d: mujoco.MjData, ids) -> np.ndarray:
+    """Rows ``ids`` of MuJoCo's tendon Jacobian (dL/dq, one row of length nv per tendon) at the state in
+    ``d`` (after ``mj_fwdPosition``), dense; MuJoCo keeps it sparse (row address, nonzeros, columns)."""
+    J = np.zeros((len(ids), m.nv))
+    for r, t in enumerate(ids):
+        adr, nnz = int(m.ten_J_rowadr[t]), int(m.ten_J_rownnz[t])
+        J[r, m.ten_J_colind[adr:adr + nnz]] = d.ten_J[adr:adr + nnz]
+    return J
+
+
 def rope_material(m: mujoco.MjModel, ids) -> tuple[np.ndarray, np.ndarray]:
     """Each cable's rope material: axial stiffness EA (N) and damping c_A (N s), so k = EA / L0, c = c_A / L0.
 

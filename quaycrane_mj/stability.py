@@ -64,17 +64,6 @@ def native_springs(m: mujoco.MjModel) -> list[tuple[float, np.ndarray, str]]:
     return out
 
 
-def _tendon_row(m: mujoco.MjModel, d: mujoco.MjData, t: int) -> np.ndarray:
-    """Tendon ``t``'s length change per generalised velocity (dL/dq, length nv) at the state in ``d``."""
-    J = np.asarray(d.ten_J)
-    if J.ndim == 2:  # dense (older MuJoCo)
-        return J[t].copy()
-    row = np.zeros(m.nv)
-    adr, nnz = int(m.ten_J_rowadr[t]), int(m.ten_J_rownnz[t])
-    row[m.ten_J_colind[adr:adr + nnz]] = J[adr:adr + nnz]
-    return row
-
-
 def native_damper_rates(m: mujoco.MjModel, d: mujoco.MjData, M: np.ndarray) -> list[tuple[float, str]]:
     """MuJoCo's own dampers that the model's integrator treats explicitly, as ``(c r^T M^-1 r, what)``
     (1/s; explicit limit 2 / rate; ``M`` the joint-space inertia): under ``Euler`` the tendon dampers
@@ -87,10 +76,11 @@ def native_damper_rates(m: mujoco.MjModel, d: mujoco.MjData, M: np.ndarray) -> l
     joints = [j for j in range(m.nv) if m.dof_damping[j] > 0] if flags & mujoco.mjtDisableBit.mjDSBL_EULERDAMP else []
     if not tendons and not joints:
         return []
+    from .model import tendon_jacobian
+
     Minv = np.linalg.inv(M)
     out = []
-    for t in tendons:
-        r = _tendon_row(m, d, t)
+    for t, r in zip(tendons, tendon_jacobian(m, d, tendons)):
         out.append((float(m.tendon_damping[t]) * float(r @ Minv @ r), f"tendon {m.tendon(t).name} damping"))
     for j in joints:
         out.append((float(m.dof_damping[j]) * float(Minv[j, j]), f"joint {m.joint(m.dof_jntid[j]).name} damping"))

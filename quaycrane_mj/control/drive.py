@@ -21,7 +21,7 @@ from collections import deque
 import mujoco
 import numpy as np
 
-from ..model import MOTORS, ModelError
+from ..model import MOTORS, ModelError, tendon_jacobian
 
 #: The motors that drive the trolley and the hoist (names the simulator requires of every crane MJCF).
 TROLLEY_MOTOR = "motor_trolley"
@@ -147,11 +147,7 @@ def hoist_ratio(m: mujoco.MjModel, d: mujoco.MjData) -> tuple[float, float]:
 
     mujoco.mj_fwdPosition(m, d)
     G, rotors = routing_matrix(m, CABLES)
-    ids = [m.tendon(c).id for c in CABLES]
-    J = np.zeros((len(ids), m.nv))
-    for r, t in enumerate(ids):  # MuJoCo's tendon Jacobian is sparse (row address, nonzeros, columns)
-        adr, nnz = m.ten_J_rowadr[t], m.ten_J_rownnz[t]
-        J[r, m.ten_J_colind[adr:adr + nnz]] = d.ten_J[adr:adr + nnz]
+    J = tendon_jacobian(m, d, [m.tendon(c).id for c in CABLES])
     free = m.body_jntadr[m.body("spreader").id]
     zdof = int(m.jnt_dofadr[free]) + 2
     drum_rate = np.zeros(len(rotors))
