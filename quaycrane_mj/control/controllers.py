@@ -59,6 +59,9 @@ class Setup:
         trolley_reference: ``(t) -> (y, v, a)``, the planned trolley position (m), speed, acceleration.
         height_reference: ``(t) -> z``, the planned spreader height (m).
         sway_frequency: ``(height) -> Hz``, the model's sway mode along Y at that spreader height.
+        hoist_reference: ``(t) -> (z, w, b)``, the planned spreader height (m), lift speed, acceleration.
+        traction: The drives' force limits and the masses they move
+            (:class:`~quaycrane_mj.control.traction.Traction`; given to the MPC).
     """
 
     rate: float
@@ -71,6 +74,8 @@ class Setup:
     trolley_reference: Callable[[float], tuple[float, float, float]] | None = None
     height_reference: Callable[[float], float] | None = None
     sway_frequency: Callable[[float], float] | None = None
+    hoist_reference: Callable[[float], tuple[float, float, float]] | None = None
+    traction: Any = None
 
 
 class AntiSwayController:

@@ -126,7 +126,11 @@ class TrolleyMPC:
         Q = [bryson_q(self.w, omegas[min(k, N - 1)]) for k in range(N + 1)]
         A, B = self._ab(omegas[-1])
         r = 1.0 / self.w.accel ** 2
-        P = solve_discrete_are(A, B, Q[-1], np.array([[r]]))
+        dare = self.__dict__.setdefault("_dare", {})  # the terminal cost by its frequency (few distinct values)
+        key = round(float(omegas[-1]), 9)
+        if key not in dare:
+            dare[key] = solve_discrete_are(A, B, Q[-1], np.array([[r]]))
+        P = dare[key]
         Qs = Q[1:N] + [P]
         H = np.zeros((n, n))
         F = np.zeros((n, 4))  # q = F @ x0 - G @ Xr - 2 r Ar (Xr: the reference states x_1..x_N, stacked)
@@ -265,11 +269,12 @@ class TrolleyMPC:
         idx, k = self._kinds["a"]
         lo[idx] -= a_lo[k]
         hi[idx] -= a_hi[k]
-        if self.force is not None:
-            idx, k = self._kinds["f"]
+        if self.force is not None:  # around the step's mean planned acceleration (the plan may break the limit
+            idx, k = self._kinds["f"]  # within a step: the correction then brings its mean within it)
             w2s = self.force[1] * self._omegas[k] ** 2 * np.asarray(plan["s0"], float)[k]
-            lo[idx] -= a_lo[k] - w2s
-            hi[idx] -= a_hi[k] - w2s
+            a_m = np.asarray(plan["a_mean"], float)[k] if "a_mean" in plan else None
+            lo[idx] -= (a_lo[k] if a_m is None else a_m) - w2s
+            hi[idx] -= (a_hi[k] if a_m is None else a_m) - w2s
         np.minimum(lo, hi, out=lo)  # a plan exactly at a limit: the deviation 0 stays feasible
 
     def predicted(self, x0, a) -> np.ndarray:

@@ -16,15 +16,18 @@ Keys (SI units):
   model's speed is the last speed command, the drive a stiff speed source; ``encoder``: the trolley's speed
   over the last tick from its encoder).
 
-The MPC tracks the planned trolley moves (``trolley_reference``: position, speed and acceleration over the
-horizon, with the sway that plan leaves on the design model), so a ``profile: time_optimal`` traverse gives
-it the shortest sway-free move to follow, and the feedback corrects what the model misses (the drive's
-slip, the belts, a wrong rope length), within the constraints.
+The MPC tracks the planned moves (``trolley_reference`` and ``hoist_reference``: position, speed and
+acceleration over the horizon, with the sway the trolley's plan leaves on the design model), so a
+``profile: time_optimal`` traverse gives it the shortest sway-free move to follow, and the feedback corrects
+what the model misses (the drive's slip, the belts, a wrong rope length), within the constraints. The hoist's
+QP (:mod:`quaycrane_mj.control.mpc_hoist`) is solved first; the heights it predicts over the horizon (the plan's
+plus its correction, on a 1 mm grid) give the trolley QP its sway frequency at each step.
 """
 
 from __future__ import annotations
 
 import math
+import time as _time
 from collections.abc import Mapping
 
 import numpy as np
@@ -34,9 +37,12 @@ from .drive import TROLLEY_MOTOR
 from .feedback import Weights
 from .mpc import SwayFilter, TrolleyMPC
 
-CONSTRAINTS = ("speed", "accel", "sway", "arrival_sway", "rail")
-WEIGHTS = ("position", "speed", "sway", "accel")
-PARAMS = {"step": 0.2, "sway_sensor": "spreader_pos", "meas_sigma": None, "process_accel": 0.05,
+CONSTRAINTS = ("speed", "accel", "sway", "arrival_sway", "rail", "force", "hoist_speed", "hoist_accel",
+               "hoist_range", "hoist_force")
+WEIGHTS = ("position", "speed", "sway", "accel", "hoist_position", "hoist_speed", "hoist_accel")
+HOIST_WEIGHTS = {"hoist_position": 0.005, "hoist_speed": 0.05, "hoist_accel": 0.2}
+PARAMS = {"axes": ("trolley", "hoist"), "step": 0.2, "sway_sensor": "spreader_pos", "meas_sigma": None,
+          "process_accel": 0.05,
           "frequency_scale": 1.0, "eps": 1e-4, "speed_state": "command"}
 
 
@@ -57,6 +63,30 @@ def _unknown(group: str, given: Mapping, known) -> None:
                               f"{', '.join(known)}")
 
 
+def _range(key: str, value, default: tuple[float, float]) -> tuple[float, float]:
+    """``true`` (the drive's range), ``false`` (none) or ``[lo, hi]`` (m)."""
+    if value is True:
+        return float(default[0]), float(default[1])
+    if value is False or value is None:
+        return -1e6, 1e6
+    try:
+        lo, hi = (float(x) for x in value)
+    except (TypeError, ValueError):
+        lo = hi = math.nan
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise ControllerError(f"controller.constraints.{key} = {value!r}: true, false or [lo, hi] in m (lo < hi)")
+    return lo, hi
+
+
+def _force(key: str, value, default: float) -> float | None:
+    """``true`` (the MJCF's drive limit: None where it has none), ``false`` (none) or a force in N."""
+    if value is False or value is None:
+        return None
+    if value is True:
+        return default if math.isfinite(default) else None
+    return _positive(f"constraints.{key}", value)
+
+
 class MPCController:
     """``controller: {type: mpc}`` (see the module docstring)."""
 
@@ -67,23 +97,14 @@ class MPCController:
         _unknown("params", par, PARAMS)
         p = {**PARAMS, **par}
         self.setup, self.rate = setup, float(setup.rate)
+        self.axes = self._axes(p["axes"])
         self.ratio = setup.drive.trolley_ratio
-        v_motor = setup.drive.max_motor_speed[TROLLEY_MOTOR] * abs(self.ratio)
-        self.v_max = _positive("constraints.speed", cons.get("speed", v_motor))
-        if self.v_max > v_motor * (1 + 1e-9):
-            raise ControllerError(f"controller.constraints.speed = {self.v_max}: above the trolley motor's limit, "
-                                  f"{v_motor:.4g} m/s")
+        self.v_max = self._speed_limit(cons, "speed", TROLLEY_MOTOR, abs(self.ratio), "trolley motor")
         self.a_max = _positive("constraints.accel", cons.get("accel", 0.3))
         s_max = _positive("constraints.sway", cons.get("sway", 0.05))
         s_arr = _positive("constraints.arrival_sway", cons.get("arrival_sway", 0.001))
-        rail = cons.get("rail", True)
-        if rail is True:
-            rail = setup.drive.rail
-        elif rail is False or rail is None:
-            rail = (-1e6, 1e6)
-        elif not (isinstance(rail, (list, tuple)) and len(rail) == 2 and float(rail[0]) < float(rail[1])):
-            raise ControllerError(f"controller.constraints.rail = {rail!r}: true, false or [lo, hi] in m (lo < hi)")
-        w = Weights(**{k: _positive(f"weights.{k}", wts.get(k, getattr(Weights(), k))) for k in WEIGHTS})
+        rail = _range("rail", cons.get("rail", True), setup.drive.rail)
+        w = Weights(**{k: _positive(f"weights.{k}", wts.get(k, getattr(Weights(), k))) for k in WEIGHTS[:4]})
         step = _positive("params.step", p["step"])
         horizon = _positive("horizon", spec.horizon if spec.horizon is not None else 8.0)
         n = int(round(horizon / step))
@@ -99,20 +120,72 @@ class MPCController:
         self.speed_state = str(p["speed_state"])
         if self.speed_state not in ("command", "encoder"):
             raise ControllerError(f"controller.params.speed_state = {self.speed_state!r}: command or encoder")
+        tr = setup.traction
+        f_t = _force("force", cons.get("force", True), tr.trolley_force if tr is not None else math.inf)
+        self.force = None if f_t is None else (f_t, tr.trolley_mass, tr.hanging_mass)
         self.mpc = TrolleyMPC(step=step, horizon=n, weights=w, v_max=self.v_max, a_max=self.a_max, s_max=s_max,
-                              s_arrival=s_arr, rail=(float(rail[0]), float(rail[1])), eps=float(p["eps"]))
+                              s_arrival=s_arr, rail=rail, eps=float(p["eps"]),
+                              force=None if f_t is None else (f_t / tr.trolley_mass, tr.hanging_mass / tr.trolley_mass))
+        self.hoist = self._hoist_mpc(cons, wts, step, n, float(p["eps"])) if "hoist" in self.axes else None
         self.filter = SwayFilter(self.rate, float(sigma), float(p["process_accel"]))
+        self._om_cache: dict[float, float] = {}
+        if setup.height_reference is not None and setup.trolley_reference is not None:
+            self._tables()  # the plan's tables once, with the run's preparation (not in its first call)
         self.reset()
+
+    @staticmethod
+    def _axes(value) -> tuple[str, ...]:
+        axes = (value,) if isinstance(value, str) else tuple(value or ())
+        if "trolley" not in axes or not set(axes) <= {"trolley", "hoist"} or len(set(axes)) != len(axes):
+            raise ControllerError(f"controller.params.axes = {value!r}: [trolley, hoist] (the default) or [trolley]")
+        return axes
+
+    def _speed_limit(self, cons, key, motor, per_rad, what) -> float:
+        top = self.setup.drive.max_motor_speed[motor] * per_rad
+        v = _positive(f"constraints.{key}", cons.get(key, top))
+        if v > top * (1 + 1e-9):
+            raise ControllerError(f"controller.constraints.{key} = {v}: above the {what}'s limit, {top:.4g} m/s")
+        return v
+
+    def _hoist_mpc(self, cons, wts, step, n, eps):
+        from .drive import HOIST_MOTORS
+        from .mpc_hoist import HoistMPC
+
+        drive, tr = self.setup.drive, self.setup.traction
+        self.w_max = self._speed_limit(cons, "hoist_speed", HOIST_MOTORS[0], abs(drive.hoist_ratio), "hoist motors")
+        self.b_max = _positive("constraints.hoist_accel", cons.get("hoist_accel", 0.2))
+        rng = _range("hoist_range", cons.get("hoist_range", True), drive.hoist)
+        f_z = _force("hoist_force", cons.get("hoist_force", True), tr.hoist_force if tr is not None else math.inf)
+        self.hoist_force = None if f_z is None else (f_z, tr.hoist_mass)
+        wz = tuple(_positive(f"weights.{k}", wts.get(k, d)) for k, d in HOIST_WEIGHTS.items())
+        try:
+            return HoistMPC(step=step, horizon=n, weights=wz, v_max=self.w_max, a_max=self.b_max, range_=rng,
+                            force=self.hoist_force, eps=eps)
+        except ValueError as e:
+            raise ControllerError(f"controller.constraints.hoist_force = {f_z!r}: {e}") from None
 
     def reset(self) -> None:
         self.filter.reset()
-        self.mpc.reset_stats()
-        self.mpc._warm = None
-        self.v_cmd, self.y_prev = None, None
-        self.log = []  # (t, commanded trolley speed m/s, sway estimate m)
+        for q in (self.mpc, self.hoist):
+            if q is not None:
+                q.reset_stats()
+                q._warm = None
+        self.v_cmd, self.y_prev, self.w_cmd = None, None, None
+        self.calls: list[float] = []  # wall time of each call (s): both QPs, a rebuild, the filter
+        self.log = []  # (t, commanded trolley speed m/s, sway estimate m, commanded lift speed m/s)
 
     def omega(self, z: float) -> float:
         return 2 * math.pi * self.scale * self.setup.sway_frequency(z)
+
+    def _omegas(self, heights) -> np.ndarray:
+        """The design frequencies (rad/s, on a 1e-4 grid) at the heights (m, on a 0.1 mm grid: 6e-5 rad/s)."""
+        out, cache = np.empty(len(heights)), self._om_cache
+        for k, zk in enumerate(np.round(heights, 4)):
+            om = cache.get(zk)
+            if om is None:
+                om = cache[zk] = round(self.omega(float(zk)), 4)
+            out[k] = om
+        return out
 
     def _tables(self, substeps: int = 20):
         """The plan on the controller's tick grid, to the run's end plus a horizon: trolley Y and speed at each
@@ -128,7 +201,7 @@ class MPCController:
         n = int(math.floor((self.setup.duration + self.mpc.h * self.mpc.N) * self.rate + 1e-9)) + 1
         hs = h / substeps
         ref, href = self.setup.trolley_reference, self.setup.height_reference
-        sway, yv, acc, x, cache = np.zeros((n + 1, 2)), np.zeros((n + 1, 2)), np.zeros((n, 2)), np.zeros(2), {}
+        sway, yv, acc, x, cache = np.zeros((n + 1, 2)), np.zeros((n + 1, 2)), np.zeros((n, 3)), np.zeros(2), {}
         for k in range(n):
             t = k * h
             yv[k] = ref(t)[:2]
@@ -140,9 +213,14 @@ class MPCController:
             a = [ref(t + (j + 0.5) * hs)[2] for j in range(substeps)]
             for aj in a:
                 x = A2 @ x + B2 * aj
-            sway[k + 1], acc[k] = x, (min(a), max(a))
+            sway[k + 1], acc[k] = x, (min(a), max(a), sum(a) / substeps)
         yv[n] = ref(n * h)[:2]
         self._plan = {"yv": yv, "acc": acc, "sway": sway}
+        hz = self.setup.hoist_reference
+        if self.hoist is not None and hz is not None:
+            zw = np.array([hz(k * h)[:2] for k in range(n + 1)])
+            b = np.array([[hz(k * h + (j + 0.5) * hs)[2] for j in range(substeps)] for k in range(n)])
+            self._plan.update(zw=zw, b=np.column_stack([b.min(axis=1), b.max(axis=1)]))
 
     def plan_around(self, i: int):
         """The plan over the horizon from tick ``i`` (:meth:`TrolleyMPC.solve`'s ``around``) and its state at ``i``."""
@@ -154,11 +232,17 @@ class MPCController:
         win = np.minimum(starts[:, None] + np.arange(m)[None, :], last)
         acc = P["acc"][win]
         out = {"y": P["yv"][knots, 0], "v": P["yv"][knots, 1], "s": P["sway"][knots, 0],
-               "a_lo": acc[:, :, 0].min(axis=1), "a_hi": acc[:, :, 1].max(axis=1), "s0": P["sway"][starts, 0]}
+               "a_lo": acc[:, :, 0].min(axis=1), "a_hi": acc[:, :, 1].max(axis=1), "a_mean": acc[:, :, 2].mean(axis=1),
+               "s0": P["sway"][starts, 0]}
+        if "zw" in P:
+            b = P["b"][win]
+            out["hoist"] = {"z": P["zw"][knots, 0], "w": P["zw"][knots, 1], "b_lo": b[:, :, 0].min(axis=1),
+                            "b_hi": b[:, :, 1].max(axis=1)}
         i = min(i, last)
         return out, np.array([P["yv"][i, 0], P["yv"][i, 1], *P["sway"][i]])
 
     def __call__(self, t, sensors, planned):
+        c0 = _time.perf_counter()
         y = float(sensors["trolley_position"][0])
         z = float(sensors["hoist_height"][0])
         if self.v_cmd is None:
@@ -169,23 +253,70 @@ class MPCController:
         om_now = self.omega(z)
         s, ds = self.filter.measure(float(sensors[self.sensor][1]) - y, om_now)
         h, N = self.mpc.h, self.mpc.N
-        t0 = math.floor(t / h + 1e-9) * h  # the horizon's frequencies on a grid of steps: rebuilt once a step
+        i = int(round(t * self.rate))
+        around, x_plan = self.plan_around(i)
+        # the horizon's frequencies on a grid of steps (rebuilt once a step while the rope length changes), at
+        # the planned heights plus the hoist QP's predicted correction (on a 1 mm grid: 0.03 % of the frequency)
+        t0 = math.floor(t / h + 1e-9) * h
         href = self.setup.height_reference or (lambda _t: z)
-        omegas = np.round([self.omega(href(t0 + (k + 0.5) * h)) for k in range(N)], 4)
+        heights = np.array([href(t0 + (k + 0.5) * h) for k in range(N)])
+        out = {}
+        if "hoist" in around:
+            dz, out = self._hoist_step(i, z, around["hoist"])
+            heights = heights + np.round(dz, 3)
+        omegas = self._omegas(heights)
         v = self.v_cmd
         if self.speed_state == "encoder" and self.y_prev is not None:
             v = (y - self.y_prev) * self.rate
         self.y_prev = y
-        i = int(round(t * self.rate))
-        around, x_plan = self.plan_around(i)
         da = float(self.mpc.solve(np.array([y, v, s, ds]) - x_plan, omegas, around=around)[0])
         v_plan_next = self._plan["yv"][min(i + 1, len(self._plan["yv"]) - 1), 1]
-        step = float(np.clip(v_plan_next - x_plan[1] + da / self.rate, -self.a_max / self.rate, self.a_max / self.rate))
+        lo, hi = -self.a_max, self.a_max
+        if self.force is not None:  # the drive's force on the model at this tick, m_t a - m_L omega^2 s, within F
+            f, m_t, m_l = self.force
+            lo, hi = max(lo, (-f + m_l * om_now ** 2 * s) / m_t), min(hi, (f + m_l * om_now ** 2 * s) / m_t)
+            lo = min(lo, hi)
+        step = float(np.clip(v_plan_next - x_plan[1] + da / self.rate, lo / self.rate, hi / self.rate))
         v_new = float(np.clip(self.v_cmd + step, -self.v_max, self.v_max))
         self.filter.predict((v_new - self.v_cmd) * self.rate, om_now)
         self.v_cmd = v_new
-        self.log.append((t, v_new, s))
-        return {TROLLEY_MOTOR: v_new / self.ratio}
+        self.log.append((t, v_new, s, math.nan if self.w_cmd is None else self.w_cmd))
+        out[TROLLEY_MOTOR] = v_new / self.ratio
+        self.calls.append(_time.perf_counter() - c0)
+        return out
+
+    def _hoist_step(self, i: int, z: float, plan):
+        """The hoist QP from tick ``i``: the height corrections it predicts at the prediction steps' midpoints
+        (m) and its lift speed command (both hoist motors)."""
+        from .drive import HOIST_MOTORS
+
+        zw = self._plan["zw"]
+        last = len(zw) - 1
+        zp, wp = zw[min(i, last)]
+        if self.w_cmd is None:
+            self.w_cmd = float(wp)
+        d0 = np.array([z - zp, self.w_cmd - wp])
+        b = self.hoist.solve(d0, plan)
+        dz = self.hoist.predicted(d0, b)[:, 0]
+        mid = 0.5 * (dz[:-1] + dz[1:])
+        w_next = zw[min(i + 1, last), 1]
+        # the tick's change within the acceleration bounds (the force-narrowed ones: hoist_force)
+        step = float(np.clip(w_next - wp + float(b[0]) / self.rate, self.hoist.b_lo / self.rate,
+                             self.hoist.b_hi / self.rate))
+        self.w_cmd = float(np.clip(self.w_cmd + step, -self.w_max, self.w_max))
+        cmd = self.w_cmd / self.setup.drive.hoist_ratio
+        return mid, {m: cmd for m in HOIST_MOTORS}
 
     def info(self) -> dict:
-        return {"mpc": self.mpc.stats()}
+        out = {"mpc": self.mpc.stats()}
+        if self.calls:
+            c = np.array(self.calls)
+            out["mpc"].update(call_seconds_median=float(np.median(c)), call_seconds_p99=float(np.percentile(c, 99)),
+                              call_seconds_max=float(c.max()))
+        if self.hoist is not None:
+            t = np.array(self.hoist.times) if self.hoist.times else np.array([math.nan])
+            out["mpc_hoist"] = {"solver": "osqp", "solves": len(self.hoist.times),
+                                "solve_seconds_median": float(np.median(t)),
+                                "solve_seconds_p99": float(np.percentile(t, 99)), "status": dict(self.hoist.status),
+                                "accel_bounds": [self.hoist.b_lo, self.hoist.b_hi]}
+        return out

@@ -104,7 +104,8 @@ def motor_commands(sc, crane: CraneModel, *, spreader_height: float,
 
 def references(plan_: Plan | None, commands: Mapping[str, MotorCommand], drive, *, trolley_y0: float,
                height0: float):
-    """The planned commands and the planned trolley/height references as functions of time (for a controller)."""
+    """The planned commands and the planned trolley and hoist references as functions of time (for a controller):
+    ``planned``, ``trolley(t) -> (y, v, a)``, ``height(t) -> z`` and ``hoist(t) -> (z, w, b)``."""
     tables = {n: np.asarray(c.speed, float) for n, c in commands.items()}
 
     def planned(t: float) -> dict[str, float]:
@@ -132,13 +133,14 @@ def references(plan_: Plan | None, commands: Mapping[str, MotorCommand], drive, 
 
     trolley = _axis(TROLLEY_MOTOR, drive.trolley_ratio, trolley_y0)
     hoist = _axis("motor_hoist_left", drive.hoist_ratio, height0)
-    return planned, trolley, (lambda t: hoist(t)[0])
+    return planned, trolley, (lambda t: hoist(t)[0]), hoist
 
 
 def with_controller(sc, crane: CraneModel, commands: dict[str, MotorCommand], result: Plan | None, *,
                     spreader_height: float, base_dir=None) -> dict[str, MotorCommand]:
     """Wrap every motor's command for the scenario's ``controller:`` (see :mod:`quaycrane_mj.plugins.controller`)."""
     from .controllers import AntiSwayController, ControllerError, Setup, load_user_class
+    from .traction import traction
     from ..plugins.controller import ControlledCommand, ControllerLink
 
     spec = sc.controller
@@ -147,7 +149,8 @@ def with_controller(sc, crane: CraneModel, commands: dict[str, MotorCommand], re
     y0 = trolley_start(sc, m, drive)
     parked = MotorCommand(speed=((0.0, 0.0),), brake=True)
     full = {n: commands.get(n, parked) for n in MOTORS}
-    planned, trolley_ref, height_ref = references(result, full, drive, trolley_y0=y0, height0=spreader_height)
+    planned, trolley_ref, height_ref, hoist_ref = references(result, full, drive, trolley_y0=y0,
+                                                             height0=spreader_height)
     names = tuple(m.sensor(i).name for i in range(m.nsensor))
     signals = names + ("trolley_position", "trolley_speed", "hoist_height") + tuple(f"{n}_speed" for n in MOTORS)
     # the sway mode tabulated over the run's heights (the analysis costs ~30 ms a call; f ~ 1/sqrt(L) is
@@ -163,7 +166,8 @@ def with_controller(sc, crane: CraneModel, commands: dict[str, MotorCommand], re
 
     setup = Setup(rate=float(spec.rate), duration=float(sc.duration), drive=drive, motors=MOTORS, sensors=signals,
                   moves=tuple(result.moves) if result else (), planned=planned, trolley_reference=trolley_ref,
-                  height_reference=height_ref, sway_frequency=sway)
+                  height_reference=height_ref, sway_frequency=sway, hoist_reference=hoist_ref,
+                  traction=traction(m, drive, spreader_height) if spec.type == "mpc" else None)
     if spec.type == "anti_sway":
         noise = {m.sensor(i).name: float(m.sensor_noise[i]) for i in range(m.nsensor)}
         ctl = AntiSwayController(spec.params, setup, sensor_noise=noise)

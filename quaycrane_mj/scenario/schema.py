@@ -179,9 +179,12 @@ class ControllerSpec(_Strict):
                                    description="the controller's own parameters")
     horizon: float | None = Field(None, gt=0, examples=[8.0], description="s; mpc only: the prediction horizon")
     constraints: dict[str, Any] | None = Field(None, examples=[{"sway": 0.04, "arrival_sway": 0.001}],
-                                               description="mpc only: speed, accel, sway, arrival_sway (SI), rail")
+                                               description="mpc only: speed, accel, sway, arrival_sway (SI), rail, "
+                                                           "force (N); hoist_speed, hoist_accel, hoist_range, "
+                                                           "hoist_force")
     weights: dict[str, Any] | None = Field(None, examples=[{"position": 0.02, "accel": 0.3}],
-                                           description="mpc only: Bryson weights position, speed, sway, accel (SI)")
+                                           description="mpc only: Bryson weights position, speed, sway, accel, "
+                                                       "hoist_position, hoist_speed, hoist_accel (SI)")
 
     @model_validator(mode="after")
     def _one(self):

@@ -1,0 +1,146 @@
+"""The hoist's part of the constrained MPC (``controller: {type: mpc}``, :mod:`quaycrane_mj.control.mpc_controller`).
+
+Design model: the spreader's height as a double integrator, state ``d = [z, w]`` (height, commanded lift
+speed) as deviations from the planned hoist move, input the lift acceleration ``b`` held over each
+prediction step ``h`` (exact: ``z += h w + h^2 b / 2``, ``w += h b``). In the linear small-oscillation model
+the hoist does not move the sway: it changes the sway's frequency, through the rope length. So the joint
+QP of trolley and hoist separates into two QPs with the same optimum, solved one after the other: this one
+first, its predicted heights (plan plus predicted deviation) then give the trolley's sway frequency at each
+step of the horizon (:class:`~quaycrane_mj.control.mpc.TrolleyMPC`, time-varying).
+
+At each call, over ``N`` steps::
+
+    min  sum_{k=1}^{N-1} d_k' Q d_k + d_N' P d_N + sum_{k=0}^{N-1} r b_k^2
+    s.t. |w_plan,k + w_k| <= w_max,  z_lo + m <= z_plan,k + z_k <= z_hi - m             (k = 1 .. N)
+         b_lo <= b_plan + b_k <= b_hi  (b_hi = min(b_max, F_max / m_z - g), b_lo = max(-b_max, -F_max / m_z - g))
+
+(``m = b_max h^2 / 8``: a held acceleration's parabola rises at most that over its chord, so the height stays
+in the range between the knots too), with Bryson weights ``Q = diag(1 / position^2, 1 / speed^2)``,
+``r = 1 / accel^2`` and ``P`` the discrete
+Riccati solution: without active constraints the first input is the discrete LQR's (tests/test_mpc_hoist.py).
+The matrices do not change (the double integrator is time-invariant): OSQP is set up once and warm-started.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+
+import numpy as np
+
+from .mpc import _masked_csc, require_osqp
+
+
+def double_integrator(h: float) -> tuple[np.ndarray, np.ndarray]:
+    return np.array([[1.0, h], [0.0, 1.0]]), np.array([[0.5 * h * h], [h]])
+
+
+class HoistMPC:
+    """The hoist QP's arithmetic (see the module docstring).
+
+    Args:
+        step, horizon: The prediction step h (s) and the number of steps N.
+        weights: Bryson ``(position m, speed m/s, accel m/s^2)``.
+        v_max, a_max: Lift speed (m/s) and acceleration (m/s^2) limits.
+        range_: (lo, hi) spreader height range (m).
+        force: None, or ``(F_max N, m_z kg)``: the rope pull the drives can give and the effective hoist mass
+            (:mod:`quaycrane_mj.control.traction`); narrows the acceleration to ``F_max / m_z - g`` up.
+        eps: OSQP's tolerance.
+    """
+
+    def __init__(self, *, step: float, horizon: int, weights: tuple[float, float, float], v_max: float, a_max: float,
+                 range_: tuple[float, float], force=None, eps: float = 1e-5, g: float = 9.81):
+        from scipy.linalg import solve_discrete_are
+
+        self.h, self.N = float(step), int(horizon)
+        # the range at the knots narrowed by a parabola's largest rise over its chord, a_max h^2 / 8: between
+        # two knots within it the height (a held acceleration) then stays within the range too
+        margin = float(a_max) * self.h ** 2 / 8.0
+        lo, hi = float(range_[0]), float(range_[1])
+        self.range = (lo + margin, hi - margin) if hi - lo > 2 * margin else (lo, hi)
+        self.v_max = float(v_max)
+        b_hi, b_lo = float(a_max), -float(a_max)
+        if force is not None and math.isfinite(force[0]):
+            b_hi, b_lo = min(b_hi, force[0] / force[1] - g), max(b_lo, -force[0] / force[1] - g)
+        if b_hi <= 0:
+            raise ValueError(f"the hoist drives' force {force[0]:.4g} N cannot lift {force[1]:.4g} kg (effective) "
+                             f"against gravity")
+        self.b_lo, self.b_hi, self.eps = b_lo, b_hi, float(eps)
+        N = self.N
+        A, B = double_integrator(self.h)
+        Q = np.diag([1 / weights[0] ** 2, 1 / weights[1] ** 2])
+        self.r = r = 1 / weights[2] ** 2
+        P = solve_discrete_are(A, B, Q, np.array([[r]]))
+        Sx, Su = np.zeros((N + 1, 2, 2)), np.zeros((N + 1, 2, N))
+        Sx[0] = np.eye(2)
+        for k in range(N):
+            Sx[k + 1], Su[k + 1] = A @ Sx[k], A @ Su[k]
+            Su[k + 1][:, k] += B[:, 0]
+        H, F = r * np.eye(N), np.zeros((N, 2))
+        for k in range(1, N + 1):
+            Qk = P if k == N else Q
+            H += Su[k].T @ Qk @ Su[k]
+            F += Su[k].T @ Qk @ Sx[k]
+        self.H, self.F, self.Sx, self.Su = 2 * H, 2 * F, Sx, Su
+        I = np.eye(N)
+        self.Aq = np.vstack([I, Su[1:, 1, :], Su[1:, 0, :]])  # rows: b_k, w_1..N, z_1..N
+        self.Cx = np.vstack([np.zeros((N, 2)), Sx[1:, 1, :], Sx[1:, 0, :]])
+        self._solver, self._warm = None, None
+        self.times: list[float] = []
+        self.iterations: list[int] = []
+        self.status: dict[str, int] = {}
+
+    def _setup(self):
+        osqp = require_osqp()
+        s = osqp.OSQP()
+        n = self.Aq.shape[0]
+        s.setup(P=_masked_csc(self.H, np.triu(np.ones(self.H.shape, bool))), q=np.zeros(self.N),
+                A=_masked_csc(self.Aq, self.Aq != 0), l=np.full(n, -np.inf), u=np.full(n, np.inf), eps_abs=self.eps,
+                eps_rel=self.eps, polishing=False, verbose=False, warm_starting=True, adaptive_rho=True,
+                adaptive_rho_interval=25, max_iter=4000)
+        self._solver = s
+
+    def __deepcopy__(self, memo):
+        import copy
+
+        new = object.__new__(type(self))
+        for k, v in vars(self).items():
+            new.__dict__[k] = None if k == "_solver" else copy.deepcopy(v, memo)
+        return new
+
+    def solve(self, d0, plan) -> np.ndarray:
+        """The acceleration corrections ``b_0 .. b_{N-1}`` (m/s^2) from ``d0 = [z - z_plan, w - w_plan]``;
+        ``plan``: arrays ``z, w`` (the plan's height m and lift speed at the knots 1 .. N) and ``b_lo, b_hi``
+        (its least and largest acceleration over each step 0 .. N-1)."""
+        if self._solver is None:
+            self._setup()
+        t0 = _time.perf_counter()
+        d0 = np.asarray(d0, float)
+        N, inf = self.N, np.inf
+        off = self.Cx @ d0
+        lo = np.concatenate([self.b_lo - np.asarray(plan["b_lo"], float), -self.v_max - plan["w"],
+                             self.range[0] - plan["z"]]) - off
+        hi = np.concatenate([self.b_hi - np.asarray(plan["b_hi"], float), self.v_max - plan["w"],
+                             self.range[1] - plan["z"]]) - off
+        np.minimum(lo, hi, out=lo)  # a plan exactly at a limit: the deviation 0 stays feasible
+        self._solver.update(q=self.F @ d0, l=np.where(np.isfinite(lo), lo, -inf), u=np.where(np.isfinite(hi), hi, inf))
+        if self._warm is not None:
+            self._solver.warm_start(x=self._warm[0], y=self._warm[1])
+        res = self._solver.solve(raise_error=False)
+        status = str(res.info.status)
+        self.status[status] = self.status.get(status, 0) + 1
+        self.iterations.append(int(res.info.iter))
+        z = res.x
+        if z is None or not np.all(np.isfinite(z)):
+            z, self._warm = np.zeros(N), None
+        else:
+            self._warm = (np.array(z), np.array(res.y))
+        self.times.append(_time.perf_counter() - t0)
+        return z
+
+    def predicted(self, d0, b) -> np.ndarray:
+        """The predicted deviations ``d_0 .. d_N`` (N+1 x 2) under the corrections ``b``."""
+        return np.einsum("kij,j->ki", self.Sx, np.asarray(d0, float)) + np.einsum("kij,j->ki", self.Su, b)
+
+    def reset_stats(self) -> None:
+        self.times, self.iterations, self.status = [], [], {}

@@ -1,0 +1,107 @@
+"""What the drives can push, read from the MJCF: the trolley's traction force and the hoist's lift force,
+with the masses they move (the MPC's ``force`` and ``hoist_force`` constraints, docs/guides/mpc-and-rl.md).
+
+* **Trolley.** The drive's force at the travel is its torque limit over the travel per shaft radian,
+  ``F = L / |dy/dq|`` (``L = min(T_k, T_drive)`` of ``drive_limits:motor_trolley``, issue 19's limits: the
+  power limit is speed-dependent and left to the drive), and where the MJCF names wheel-rail adhesion
+  (``adhesion:<tendon>``, ``mu f``) at most ``mu f (m_trolley + m_hanging) g``. The mass it accelerates is
+  the travel's effective mass: the kinetic energy's ``u' M u`` for a unit trolley speed, ``u`` the joint
+  speeds the motor's belts turn with it (``dq_j / dy``: the trolley and everything mounted on it, every
+  rotor and pulley, reflected; ``M`` the joint-space inertia).
+* **Hoist.** Both hoist motors' torque limits give the rope pull on the spreader ``F = sum L / |dz/dq|``
+  (power balance at the drives' ratio, the falls read from the reeving); the mass it lifts is the hanging
+  mass (spreader and container) plus the drums and rotors reflected the same way (the two hoist chains are
+  separate: their masses add).
+
+The force the MPC bounds is the small-oscillation model's: ``m_t a - m_L omega^2 s`` at the trolley (the
+rope's horizontal pull ``m_L g s / L``) and ``m_z (g + b)`` at the hoist (``m_z`` the effective hoist mass, the
+rotors' share taken as accelerating with the load; their steady weight share is zero). Friction, belt
+stretch and the drives' slip are left out: the limit is a bound on the model, kept by the controller with
+the drive's own clamp behind it (docs/explanation/drive-limits.md).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import mujoco
+import numpy as np
+
+from ..model import MOTORS
+from .drive import HOIST_MOTORS, TROLLEY_MOTOR, Drive, motor_joint_ratios
+
+G = 9.81  # m/s^2, as the models' <option gravity>
+
+
+@dataclasses.dataclass(frozen=True)
+class Traction:
+    """Force limits (N; inf: none) and the masses they move (kg), with where each limit came from."""
+
+    trolley_force: float
+    trolley_mass: float
+    hanging_mass: float
+    hoist_force: float
+    hoist_mass: float
+    sources: tuple[str, ...]
+
+
+def _adhesion(m: mujoco.MjModel) -> tuple[float, str] | None:
+    for t in range(m.ntendon):
+        name = f"adhesion:{m.tendon(t).name}"
+        try:
+            mu, f = (float(x) for x in m.numeric(name).data[:2])
+        except (KeyError, ValueError):
+            continue
+        if mu > 0:
+            return mu * f, name
+    return None
+
+
+def traction(m: mujoco.MjModel, drive: Drive, spreader_height: float | None = None) -> Traction:
+    """The :class:`Traction` of a compiled crane model (masses at the pose of ``spreader_height``)."""
+    from ..plugins.drive_limits import motor_limits
+
+    d = mujoco.MjData(m)
+    if spreader_height is not None:
+        d.qpos[int(m.jnt_qposadr[m.body_jntadr[m.body("spreader").id]]) + 2] = spreader_height
+    mujoco.mj_forward(m, d)
+    M = _full(m, d)
+    tlim, _, _ = motor_limits(m)
+    sources = []
+
+    def reflected(motor: str, per_load: float) -> float:
+        """``u' M u``: the kinetic energy's mass for a unit load speed, ``u`` the joint speeds it turns."""
+        u = np.zeros(m.nv)
+        for j, r in motor_joint_ratios(m, motor).items():
+            u[m.jnt_dofadr[j]] = r / per_load
+        return float(u @ M @ u)
+
+    sp = m.body("spreader").id
+    hanging = float(m.body_subtreemass[sp])
+    m_t = reflected(TROLLEY_MOTOR, drive.trolley_ratio)  # includes the travel joint itself (r / ratio = 1)
+    t_lim = float(tlim[MOTORS.index(TROLLEY_MOTOR)])
+    f_t = t_lim / abs(drive.trolley_ratio)
+    if math.isfinite(f_t):
+        sources.append(f"trolley force {f_t:.4g} N: drive_limits:{TROLLEY_MOTOR} {t_lim:.4g} N m / "
+                       f"{abs(drive.trolley_ratio):.4g} m/rad")
+    adh = _adhesion(m)
+    if adh is not None:
+        f_adh = adh[0] * (float(m.body_subtreemass[m.body("trolley").id]) + hanging) * G
+        if f_adh < f_t:
+            f_t = f_adh
+            sources.append(f"trolley force {f_adh:.4g} N: {adh[1]} mu f {adh[0]:.4g} x (trolley + hanging) weight")
+    m_z = hanging + sum(reflected(mot, drive.hoist_ratio) for mot in HOIST_MOTORS)
+    h_lim = [float(tlim[MOTORS.index(mot)]) for mot in HOIST_MOTORS]
+    f_z = sum(h_lim) / abs(drive.hoist_ratio)
+    if math.isfinite(f_z):
+        sources.append(f"hoist force {f_z:.4g} N: drive_limits of {' + '.join(HOIST_MOTORS)} "
+                       f"{' + '.join(f'{x:.4g}' for x in h_lim)} N m / {abs(drive.hoist_ratio):.4g} m/rad")
+    return Traction(trolley_force=f_t, trolley_mass=m_t, hanging_mass=hanging, hoist_force=f_z, hoist_mass=m_z,
+                    sources=tuple(sources))
+
+
+def _full(m, d):
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    return M
