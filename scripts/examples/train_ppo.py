@@ -64,7 +64,12 @@ def main(argv=None) -> int:
     p.add_argument("--timesteps", type=int, default=20000)
     p.add_argument("--envs", type=int, default=4)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--set", action="append", dest="overrides", default=None, metavar="KEY=VALUE",
+                   help="scenario overrides for the training environments (default timestep=1e-4: the observation "
+                        "equals the 2e-5 s one to 7 digits, five times faster; the evaluation uses the scenario's own)")
+    p.add_argument("--json", type=Path, help="write the table's numbers here too")
     a = p.parse_args(argv)
+    overrides = ["timestep=1e-4"] if a.overrides is None else a.overrides
     try:
         from stable_baselines3 import PPO
         from stable_baselines3.common.env_util import make_vec_env
@@ -72,17 +77,31 @@ def main(argv=None) -> int:
         raise SystemExit("this example needs stable-baselines3: pip install stable-baselines3")
     from quaycrane_mj.envs import CraneEnv
 
-    vec = make_vec_env(CraneEnv, n_envs=a.envs, seed=a.seed)
+    import time
+
+    import torch
+
+    torch.set_num_threads(1)  # a 64-unit MLP: the physics is the cost, not the network
+    vec = make_vec_env(CraneEnv, n_envs=a.envs, seed=a.seed, env_kwargs={"overrides": overrides})
     model = PPO("MlpPolicy", vec, n_steps=256, batch_size=256, seed=a.seed, verbose=1)
+    t0 = time.perf_counter()
     model.learn(total_timesteps=a.timesteps)
+    train_s = time.perf_counter() - t0
     env = CraneEnv(episode_seconds=12.0)
     rows = {"ppo": evaluate(env, lambda obs, t: model.predict(obs, deterministic=True)[0])}
     for kind in ("unshaped", "zv", "zvd", "time_optimal"):
         rows[kind] = evaluate(env, planned_actions(env, kind))
-    print(f"PPO after {a.timesteps} control steps ({a.timesteps / 10:.0f} simulated s), 0.6 m traverse at 1.3 m:")
+    print(f"PPO after {a.timesteps} control steps ({a.timesteps / 10:.0f} simulated s, {train_s:.0f} s of training, "
+          f"overrides {overrides}), 0.6 m traverse at 1.3 m:")
     print("| command | cycle time (terminated after) | residual sway (2 s after) |\n| --- | ---: | ---: |")
     for k, (arr, sway) in rows.items():
         print(f"| {k} | {'not within the episode' if arr is None else f'{arr:.2f} s'} | {sway * 1e3:.2f} mm |")
+    if a.json:
+        import json
+
+        a.json.write_text(json.dumps({"timesteps": a.timesteps, "envs": a.envs, "seed": a.seed, "overrides": overrides,
+                                      "train_seconds": train_s, "rows": {k: {"cycle_time_s": arr, "residual_sway_m": sw}
+                                                                          for k, (arr, sw) in rows.items()}}, indent=1))
     return 0
 
 
