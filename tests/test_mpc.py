@@ -150,16 +150,25 @@ def test_time_optimal_is_the_trapezoid_where_the_trapezoid_cancels_the_sway():
     assert prof[-1, 0] == pytest.approx(trapezoid_time(1.5, v, a), rel=2e-3)
 
 
-def test_time_optimal_is_refused_with_a_shaper_or_on_the_hoist():
+def test_time_optimal_hoist_is_the_trapezoid_and_a_shaper_is_refused():
+    """On the hoist, time_optimal is the trapezoid (bang-coast-bang: the shortest double-integrator move within
+    a speed and an acceleration limit); the trolley's sway bounds there, and a shaper with it, are refused."""
     from quaycrane_mj.control.drive import drive_of
-    from quaycrane_mj.control.moves import Move, MoveError, ShaperSpec, plan
+    from quaycrane_mj.control.moves import Move, MoveError, ShaperSpec, plan, profile
     from quaycrane_mj.model import load
 
     crane = load(SCENE)
     drive = drive_of(crane.model, 1.3)
-    with pytest.raises(MoveError, match=r"moves\[0\].profile"):
-        plan([Move("hoist", 1.0, 0.05, 0.2, profile="time_optimal")], drive, trolley_y=0.0, spreader_height=1.3,
-             sway_frequency=lambda h: 0.5)
+    got = plan([Move("hoist", 1.0, 0.05, 0.2, profile="time_optimal")], drive, trolley_y=0.0, spreader_height=1.3,
+               sway_frequency=lambda h: 0.5)
+    want = profile(-0.3, 0.05, 0.2)
+    np.testing.assert_allclose(got.commands["motor_hoist_left"][:, 0], want[:, 0], rtol=1e-12)  # 1.0 - 1.3 != -0.3
+    assert got.moves[0].end == pytest.approx(trapezoid_time(0.3, 0.05, 0.2), rel=1e-12)
+    with pytest.raises(MoveError, match=r"moves\[0\].residual_sway"):
+        plan([Move("hoist", 1.0, 0.05, 0.2, profile="time_optimal", residual_sway=0.001)], drive, trolley_y=0.0,
+             spreader_height=1.3, sway_frequency=lambda h: 0.5)
+    with pytest.raises(MoveError, match=r"moves\[0\].max_sway"):
+        plan([Move("trolley", 0.3, 0.15, 0.3, max_sway=0.03)], drive, trolley_y=0.0, spreader_height=1.3)
     with pytest.raises(MoveError, match="shaper"):
         plan([Move("trolley", 0.3, 0.15, 0.3, profile="time_optimal")], drive, trolley_y=0.0, spreader_height=1.3,
              shapers={"motor_trolley": ShaperSpec("zv")}, sway_frequency=lambda h: 0.5)

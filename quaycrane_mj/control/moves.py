@@ -25,12 +25,10 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 
 from .drive import Drive
+from .profiles import integral, profile  # noqa: F401 - profile stays importable from here
 from .shapers import Shaper, shape
 
 AXES = ("trolley", "hoist")
-#: Sub-intervals per piece of a jerk-limited profile: the piecewise-linear command follows the exact
-#: piecewise-quadratic S-curve to (1/16)^2 / 8 = 5e-4 of a piece's curvature.
-JERK_SUBDIVISION = 16
 
 
 class MoveError(ValueError):
@@ -55,9 +53,14 @@ class Move:
         start: Start time (s); None starts when the previous move has ended, plus ``delay``.
         delay: Wait (s) after the previous move's end when ``start`` is None.
         name: The phase name (default ``<axis>_<n>``, n counting that axis's moves from 1).
-        profile: ``"trapezoid"`` or ``"time_optimal"`` (trolley only: :mod:`quaycrane_mj.control.time_optimal`).
+        profile: ``"trapezoid"`` or ``"time_optimal"`` (:mod:`quaycrane_mj.control.time_optimal`: a trolley
+            move the shortest that arrives within ``residual_sway``, with the sway frequency following the
+            planned hoist moves during it; a hoist move the trapezoid, which is the shortest move of a double
+            integrator within its speed and acceleration: bang-coast-bang).
         residual_sway, max_sway: time_optimal's bounds (m): the sway amplitude at arrival (default
             :data:`RESIDUAL_SWAY`) and the sway during the move (None: none).
+        max_force: time_optimal's drive force bound (N), or True for the trolley drive's own
+            (:mod:`quaycrane_mj.control.traction`); None: none.
     """
 
     axis: str
@@ -71,6 +74,7 @@ class Move:
     profile: str = "trapezoid"
     residual_sway: float | None = None
     max_sway: float | None = None
+    max_force: float | bool | None = None
 
 
 #: ``profile: time_optimal``'s default residual sway amplitude (m): the issue's "at most 1 mm".
@@ -145,66 +149,23 @@ class Plan:
         return max((mv.end for mv in self.moves), default=0.0)
 
 
-def _integral(t: np.ndarray, v: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Exact integral from -inf to x of the piecewise-linear v(t) (zero before t[0], held after t[-1])."""
-    F = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
-    i = np.clip(np.searchsorted(t, x, side="right") - 1, 0, t.size - 1)
-    dx = np.where(x < t[0], 0.0, x - t[i])
-    slope = np.zeros_like(t)
-    slope[:-1] = np.diff(v) / np.where(np.diff(t) > 0, np.diff(t), 1.0)
-    slope[-1] = 0.0
-    return np.where(x < t[0], 0.0, F[i] + v[i] * dx + 0.5 * slope[i] * dx * dx)
-
-
-def profile(distance: float, speed: float, accel: float, jerk: float | None = None) -> np.ndarray:
-    """Speed profile ``[[t, v], ...]`` from t = 0 (v = 0) to the end (v = 0) covering ``distance`` (m).
-
-    Args:
-        distance: Signed distance (m).
-        speed: Speed limit (m/s), > 0.
-        accel: Acceleration limit (m/s^2), > 0.
-        jerk: Jerk limit (m/s^3) or None.
-
-    Returns:
-        The profile, piecewise linear (exact for a trapezoid, sampled for a jerk-limited S-curve, with
-        the distance kept exact).
-    """
-    D = abs(distance)
-    s = math.copysign(1.0, distance)
-    if D == 0:
-        return np.array([[0.0, 0.0], [0.0, 0.0]])
-    if D >= speed * speed / accel:  # reaches full speed
-        ta, tc, vp = speed / accel, D / speed - speed / accel, speed
-    else:  # triangle
-        vp = math.sqrt(D * accel)
-        ta, tc = vp / accel, 0.0
-    t = np.array([0.0, ta, ta + tc, 2 * ta + tc])
-    v = np.array([0.0, vp, vp, 0.0])
-    if jerk is None:
-        keep = np.concatenate([[True], np.diff(t) > 0])
-        return np.column_stack([t[keep], s * v[keep]])
-    tj = accel / jerk
-    edges = np.unique(np.concatenate([t, t + tj]))
-    pts = np.unique(np.concatenate([np.linspace(a, b, JERK_SUBDIVISION + 1) for a, b in zip(edges[:-1], edges[1:])]))
-    avg = (_integral(t, v, pts) - _integral(t, v, pts - tj)) / tj
-    avg[0] = avg[-1] = 0.0
-    got = float(np.sum(0.5 * (avg[1:] + avg[:-1]) * np.diff(pts)))
-    return np.column_stack([pts, s * avg * (D / got)])
-
-
-def _profile(mv: Move, k: str, distance: float, spec, sway_frequency, height) -> np.ndarray:
+def _profile(mv: Move, k: str, distance: float, spec, sway_frequency, omega_along, force) -> np.ndarray:
     """The move's speed profile: the trapezoid (S-curve), or ``time_optimal``
-    (:func:`quaycrane_mj.control.time_optimal.time_optimal_profile` at the sway mode at its start)."""
-    if mv.profile == "trapezoid":
-        return profile(distance, mv.speed, mv.accel, mv.jerk)
-    if mv.profile != "time_optimal":
+    (:func:`quaycrane_mj.control.time_optimal.time_optimal_profile` with the sway frequency
+    ``omega_along(window)`` gives along the plan's heights from the move's start, and the drive force
+    ``force()``)."""
+    if mv.profile not in ("trapezoid", "time_optimal"):
         raise MoveError(f"{k}.profile", f"{mv.profile!r}: expected trapezoid or time_optimal")
-    if mv.axis != "trolley":
-        raise MoveError(f"{k}.profile", "time_optimal plans trolley moves (the sway is the trolley's); use the "
-                                        "trapezoid for the hoist")
-    for bad, why in ((mv.jerk is not None, "jerk"), (spec is not None, "a shaper")):
-        if bad:
-            raise MoveError(f"{k}.profile", f"time_optimal takes no {why}: it cancels the sway itself; remove it")
+    if mv.profile == "time_optimal":
+        for bad, why in ((mv.jerk is not None, "jerk"), (spec is not None, "a shaper")):
+            if bad:
+                raise MoveError(f"{k}.profile", f"time_optimal takes no {why}: it cancels the sway itself; remove it")
+    if mv.profile == "trapezoid" or mv.axis == "hoist":  # the hoist's time-optimal move is the trapezoid
+        for key in ("residual_sway", "max_sway", "max_force"):
+            if getattr(mv, key) is not None:
+                raise MoveError(f"{k}.{key}", f"a bound of a time_optimal trolley move; this is a {mv.axis} "
+                                              f"{mv.profile}: remove it")
+        return profile(distance, mv.speed, mv.accel, mv.jerk)
     if sway_frequency is None:
         raise MoveError(f"{k}.profile", "time_optimal needs the model's sway frequency (give sway_frequency)")
     res = RESIDUAL_SWAY if mv.residual_sway is None else float(mv.residual_sway)
@@ -213,19 +174,23 @@ def _profile(mv: Move, k: str, distance: float, spec, sway_frequency, height) ->
     cap = None if mv.max_sway is None else float(mv.max_sway)
     if cap is not None and not (math.isfinite(cap) and cap > 0):
         raise MoveError(f"{k}.max_sway", f"{cap!r}: a positive sway bound in m, e.g. 0.035")
-    from .time_optimal import time_optimal_profile
+    from .time_optimal import time_optimal_profile, trapezoid_time
 
-    omega = 2 * math.pi * float(sway_frequency(height()))
+    window = 4 * trapezoid_time(distance, mv.speed, mv.accel) + 20.0 if distance else 0.0
+    along = omega_along(window)
+    omega = along.omega0 if along.constant else along
+    f = force(k, mv.max_force)
     try:
-        return time_optimal_profile(distance, mv.speed, mv.accel, omega, res, max_sway=cap)
+        return time_optimal_profile(distance, mv.speed, mv.accel, omega, res, max_sway=cap, force=f)
     except ValueError as e:
-        raise MoveError(f"{k}.max_sway", f"{cap!r}: {e}") from None
+        key = "max_force" if f is not None and "max_force" in str(e) and cap is None else "max_sway"
+        raise MoveError(f"{k}.{key}", f"{getattr(mv, key)!r}: {e}") from None
 
 
 def plan(moves: Sequence[Move], drive: Drive, *, trolley_y: float, spreader_height: float,
          shapers: Mapping[str, ShaperSpec] | None = None,
          sway_frequency: Callable[[float], float] | None = None, duration: float | None = None,
-         key: str = "moves") -> Plan:
+         key: str = "moves", traction=None) -> Plan:
     """Turn moves into motor speed commands.
 
     Args:
@@ -234,17 +199,55 @@ def plan(moves: Sequence[Move], drive: Drive, *, trolley_y: float, spreader_heig
         trolley_y: Trolley's world Y at t = 0 (m).
         spreader_height: Spreader's height at t = 0 (m).
         shapers: Motor name -> :class:`ShaperSpec` (shapes every move that motor takes part in).
-        sway_frequency: Height (m) -> sway frequency (Hz), for shapers without a frequency.
+        sway_frequency: Height (m) -> sway frequency (Hz), for shapers without a frequency and time_optimal.
         duration: The run's length (s): a move that would end after it is refused.
         key: Scenario path of ``moves`` for messages.
+        traction: ``() -> Traction`` (:mod:`quaycrane_mj.control.traction`), for ``max_force: true``.
 
     Returns:
         The :class:`Plan`.
 
     Raises:
         MoveError: A limit is exceeded or a value is invalid; the message names the key and the fix.
+
+    A time_optimal trolley move takes the sway frequency along the planned heights during it, hoist moves
+    listed after it included (a hoist move with its own ``start`` may run during it): the moves are planned
+    again with the first plan's heights until the hoist's plan no longer changes (twice, unless a hoist
+    move's timing depends on a time_optimal move it overlaps: at most four times).
     """
-    shapers = dict(shapers or {})
+    tables: dict = {}
+    heights, hoist_plan = None, None
+    for _ in range(4):
+        out, profiles = _plan_pass(moves, drive, trolley_y, spreader_height, dict(shapers or {}), sway_frequency,
+                                   duration, key, traction, heights, tables)
+        if not any(mv.profile == "time_optimal" and mv.axis == "trolley" for mv in moves) or not profiles:
+            return out
+        now = [(t0, prof.tobytes()) for t0, prof, _ in profiles]
+        if now == hoist_plan:
+            return out
+        hoist_plan = now
+        heights = _height_function(spreader_height, profiles)
+    raise MoveError(key, "the time_optimal moves and the hoist moves' timings do not settle (each plan moves the "
+                         "other's): give the hoist moves their own start")
+
+
+def _height_function(z0: float, profiles):
+    """``t -> z``: the spreader's planned height from the hoist profiles ``(start, load-speed profile, _)``."""
+
+    def height(t: float) -> float:
+        h = float(z0)
+        for t0, prof, _ in profiles:
+            h += float(integral(prof[:, 0] + t0, prof[:, 1], np.array([t]))[0])
+        return h
+
+    return height
+
+
+def _plan_pass(moves, drive, trolley_y, spreader_height, shapers, sway_frequency, duration, key, traction,
+               heights, tables):
+    """One planning pass (:func:`plan`): ``heights`` None takes the hoist moves planned so far in the pass."""
+    from .time_optimal import FrequencyAlong
+
     pos = {"trolley": float(trolley_y), "hoist": float(spreader_height)}
     pieces: dict[str, list[np.ndarray]] = {}
     planned: list[PlannedMove] = []
@@ -252,12 +255,15 @@ def plan(moves: Sequence[Move], drive: Drive, *, trolley_y: float, spreader_heig
     axis_free = {a: 0.0 for a in AXES}  # when the axis's last move ends
     hoist_profiles: list[tuple[float, np.ndarray, float]] = []  # (start, load-speed profile, origin)
     prev_end = 0.0
+    height_at = heights or _height_function(spreader_height, hoist_profiles)
 
-    def height_at(t: float) -> float:
-        h = float(spreader_height)
-        for t0, prof, _ in hoist_profiles:
-            h += float(_integral(prof[:, 0] + t0, prof[:, 1], np.array([t]))[0])
-        return h
+    def along(start):
+        def make(window):
+            f = FrequencyAlong(height_at, start, window, sway_frequency, tables.get("omega"))
+            if not f.constant:
+                tables.setdefault("omega", f.table)
+            return f
+        return make
 
     for i, mv in enumerate(moves):
         k = f"{key}[{i}]"
@@ -275,7 +281,8 @@ def plan(moves: Sequence[Move], drive: Drive, *, trolley_y: float, spreader_heig
         ratio = drive.trolley_ratio if mv.axis == "trolley" else drive.hoist_ratio
         _check_speed(mv, k, drive, motors, ratio)
         spec = next((shapers[mot] for mot in reversed(motors) if mot in shapers), None)  # the last one's
-        prof = _profile(mv, k, mv.to - pos[mv.axis], spec, sway_frequency, lambda: height_at(start))
+        prof = _profile(mv, k, mv.to - pos[mv.axis], spec, sway_frequency, along(start),
+                        lambda kk, value: _force(kk, value, traction))
         shaper_info = None
         if spec is not None:
             prof, shaper_info = _shaped(prof, spec, mv.axis, motors,
@@ -299,7 +306,17 @@ def plan(moves: Sequence[Move], drive: Drive, *, trolley_y: float, spreader_heig
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
         raise MoveError(key, f"two moves are named {dup[0]!r}: phase names must be unique")
-    return Plan(commands={mot: _joined(parts) for mot, parts in pieces.items()}, moves=planned)
+    return Plan(commands={mot: _joined(parts) for mot, parts in pieces.items()}, moves=planned), hoist_profiles
+
+
+def _force(k: str, value, traction):
+    """time_optimal's ``max_force`` as ``(F / m_t, m_L / m_t)``, or None (:func:`.traction.move_force`)."""
+    from .traction import move_force
+
+    try:
+        return move_force(value, traction)
+    except ValueError as e:
+        raise MoveError(f"{k}.max_force", str(e)) from None
 
 
 def _check_move(mv: Move, k: str, drive: Drive) -> None:

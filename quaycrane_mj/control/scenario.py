@@ -67,10 +67,14 @@ def motor_commands(sc, crane: CraneModel, *, spreader_height: float,
         drive = drive_of(m, spreader_height)
         y0 = trolley_start(sc, m, drive)
         moves = [Move(axis=v.axis, to=v.to, speed=v.speed, accel=v.accel, jerk=v.jerk, start=v.start, delay=v.delay,
-                      name=v.name, profile=v.profile, residual_sway=v.residual_sway, max_sway=v.max_sway)
+                      name=v.name, profile=v.profile, residual_sway=v.residual_sway, max_sway=v.max_sway,
+                      max_force=v.max_force)
                  for v in sc.moves]
+        from .traction import traction
+
         result = plan(moves, drive, trolley_y=y0, spreader_height=spreader_height, shapers=shapers,
-                      sway_frequency=lambda h: sway_frequency(crane, h), duration=sc.duration)
+                      sway_frequency=lambda h: sway_frequency(crane, h), duration=sc.duration,
+                      traction=lambda: traction(m, drive, spreader_height))
         for n, table in result.commands.items():
             s = specs.get(n)
             base = MotorCommand() if s is None else s.command()  # keeps every other field of the motor's spec

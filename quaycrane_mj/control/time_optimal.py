@@ -13,6 +13,16 @@ program (scipy's HiGHS); the shortest ``T`` is found by bisection (``T`` between
 the trapezoid, and the trapezoid plus one sway period, where ZV already gives zero sway). The profile
 returned is the feasible one at the bisection's upper end, minimising ``sum |a_k|`` (no needless
 acceleration changes).
+
+**With the hoist moving** (trolley + hoist): ``omega`` may be a function of the time from the move's start
+(the sway frequency at the planned rope length then, :mod:`quaycrane_mj.control.moves` gives it from the
+hoist's plan); each step then takes its own frequency, at its midpoint (the time-varying model, exact at a
+held frequency per step), and the arrival bound is taken at the frequency at the end (after the trolley
+stops a rope still changing length changes the amplitude slowly, as a pendulum's adiabatic invariant).
+
+**Drive force** (``force = (F / m_t, m_L / m_t)``, :mod:`quaycrane_mj.control.traction`): at every step
+``|a_k - (m_L / m_t) omega_k^2 s_k| <= F / m_t`` (the drive's pull on the small-oscillation model, the rope's
+horizontal pull ``m_L omega^2 s`` taken at the step's start).
 """
 
 from __future__ import annotations
@@ -28,21 +38,33 @@ STEPS = 80
 TOLERANCE = 1e-3
 
 
-def _rows(omega: float, h: float, n: int):
+def _omegas(omega, h: float, n: int) -> np.ndarray:
+    """The frequency of each step (rad/s): constant, or ``omega(t)`` at the steps' midpoints."""
+    if callable(omega):
+        return np.array([float(omega((k + 0.5) * h)) for k in range(n)])
+    return np.full(n, float(omega))
+
+
+def _rows(omegas: np.ndarray, h: float, n: int):
     """Su (n+1, 4, n): the states x_k = [y, v, s, s'] from rest under accelerations a (x_k = Su[k] @ a)."""
-    A, B = discretise(omega, 0.0, h)
-    Su = np.zeros((n + 1, 4, n))
+    Su, cache = np.zeros((n + 1, 4, n)), {}
     for k in range(n):
+        om = float(omegas[k])
+        if om not in cache:
+            cache[om] = discretise(om, 0.0, h)
+        A, B = cache[om]
         Su[k + 1] = A @ Su[k]
         Su[k + 1][:, k] += B[:, 0]
     return Su
 
 
-def _solve(distance, speed, accel, omega, residual, max_sway, T, n, objective=False):
+def _solve(distance, speed, accel, omega, residual, max_sway, T, n, objective=False, force=None):
     from scipy.optimize import linprog
 
     h = T / n
-    Su = _rows(omega, h, n)
+    oms = _omegas(omega, h, n)
+    Su = _rows(oms, h, n)
+    omega = float(omega(T)) if callable(omega) else float(omega)  # the arrival's frequency
     r = residual / math.sqrt(2.0)
     # variables: a (n), and with the objective |a| bounds t (n): a - t <= 0, -a - t <= 0
     V = Su[1:, 1, :]  # speeds at the knots 1..n
@@ -52,6 +74,11 @@ def _solve(distance, speed, accel, omega, residual, max_sway, T, n, objective=Fa
         S = Su[1:, 2, :]  # sways at the knots 1..n
         A_ub += [S, -S]
         b_ub += [np.full(n, max_sway), np.full(n, max_sway)]
+    if force is not None:  # |a_k - c omega_k^2 s_k| <= f, s_k the sway at the step's start
+        f, c = force
+        Fk = np.eye(n) - c * (oms ** 2)[:, None] * Su[:n, 2, :]
+        A_ub += [Fk, -Fk]
+        b_ub += [np.full(n, f), np.full(n, f)]
     for row, lim in ((Su[n][2], r), (Su[n][3] / omega, r)):
         A_ub += [row[None, :], -row[None, :]]
         b_ub += [[lim], [lim]]
@@ -75,41 +102,76 @@ def trapezoid_time(distance: float, speed: float, accel: float) -> float:
     return D / speed + speed / accel if D >= speed * speed / accel else 2 * math.sqrt(D / accel)
 
 
-def time_optimal_profile(distance: float, speed: float, accel: float, omega: float, residual: float = 0.001,
-                         steps: int = STEPS, max_sway: float | None = None) -> np.ndarray:
+def time_optimal_profile(distance: float, speed: float, accel: float, omega, residual: float = 0.001,
+                         steps: int = STEPS, max_sway: float | None = None, force=None) -> np.ndarray:
     """The speed profile ``[[t, v], ...]`` (from t = 0, v = 0, to the end, v = 0) of the shortest move over
     ``distance`` (m, signed) within ``speed`` (m/s) and ``accel`` (m/s^2) whose residual sway amplitude at
-    the sway frequency ``omega`` (rad/s) is at most ``residual`` (m) and, with ``max_sway`` (m), whose sway
-    stays within it at the profile's knots.
+    the sway frequency ``omega`` (rad/s; or a function of the time from the move's start, s -> rad/s) is at
+    most ``residual`` (m), with ``max_sway`` (m) whose sway stays within it at the profile's knots, and with
+    ``force = (F / m_t, m_L / m_t)`` (m/s^2, -) whose drive force stays within ``F`` (module docstring).
 
     Raises:
         ValueError: No feasible move up to the trapezoid plus two sway periods (a ``max_sway`` below what
-            the acceleration's own steady sway ``accel / omega^2`` needs).
+            the acceleration's own steady sway ``accel / omega^2`` needs, or a force below the move's needs).
     """
     if distance == 0:
         return np.array([[0.0, 0.0], [0.0, 0.0]])
+    om_lo = float(omega(0.0)) if callable(omega) else float(omega)  # the slowest period bounds the search
+    if callable(omega):
+        om_lo = min(om_lo, *(float(omega(t)) for t in np.linspace(0.0, 4 * trapezoid_time(distance, speed, accel), 9)))
+    a_eff = accel if force is None else min(accel, force[0] / (1.0 + force[1]))  # a held accel with its steady sway
     lo = trapezoid_time(distance, speed, accel)
-    hi = lo + 2 * (2 * math.pi / omega)
+    hi = trapezoid_time(distance, speed, a_eff) + 2 * (2 * math.pi / om_lo)
     if max_sway is not None:  # a tight bound: the move crawls at the lower acceleration it allows
-        hi = max(hi, trapezoid_time(distance, speed, min(accel, max_sway * omega ** 2)) + 2 * (2 * math.pi / omega))
+        hi = max(hi, trapezoid_time(distance, speed, min(a_eff, max_sway * om_lo ** 2)) + 2 * (2 * math.pi / om_lo))
     args = (distance, speed, accel, omega, residual, max_sway)
-    if _solve(*args, hi, steps) is None:
+    if _solve(*args, hi, steps, force=force) is None:
         raise ValueError(f"no time-optimal move of {distance} m within {hi:.3g} s (speed {speed}, accel {accel}, "
-                         f"max_sway {max_sway}): raise max_sway")
-    if _solve(*args, lo, steps) is not None:
+                         f"max_sway {max_sway}{'' if force is None else f', force {force[0]:.4g} m_t'}): raise "
+                         f"max_sway{'' if force is None else ' or max_force'}")
+    if _solve(*args, lo, steps, force=force) is not None:
         hi = lo
     while hi - lo > TOLERANCE * hi:
         mid = 0.5 * (lo + hi)
-        if _solve(*args, mid, steps) is None:
+        if _solve(*args, mid, steps, force=force) is None:
             lo = mid
         else:
             hi = mid
-    a = _solve(*args, hi, steps, objective=True)
+    a = _solve(*args, hi, steps, objective=True, force=force)
     if a is None:  # the objective's LP at the same T: numerically on the edge, take the feasibility one
-        a = _solve(*args, hi, steps)
+        a = _solve(*args, hi, steps, force=force)
     h = hi / steps
     v = np.concatenate([[0.0], np.cumsum(a) * h])
     v[-1] = 0.0
     v = np.clip(v, -speed, speed)
     t = np.arange(steps + 1) * h
     return np.column_stack([t, v])
+
+
+class FrequencyAlong:
+    """The sway frequency (rad/s) along a plan's heights, from a move's start: ``omega(t)`` for
+    :func:`time_optimal_profile` (trolley + hoist).
+
+    ``height(t)`` (m, absolute time) is the planned spreader height and ``sway_frequency(z)`` (Hz) the model's
+    mode (a modal analysis: ~30 ms a call). Where the height stays put over the move's window (``window``
+    seconds from ``start``, sampled at 64 points to 1e-9 m) the frequency is that one number, exactly; where it
+    changes, ``sway_frequency`` is tabulated at 17 heights over the plan's range (``1 / sqrt(L)`` is smooth:
+    linear interpolation to 1e-4, as the controller's table) and interpolated.
+    """
+
+    def __init__(self, height, start: float, window: float, sway_frequency, table=None):
+        self.height, self.start = height, float(start)
+        zs = np.array([height(self.start + t) for t in np.linspace(0.0, window, 64)])
+        self.constant = float(np.ptp(zs)) < 1e-9
+        self.table = table
+        if self.constant:
+            self.omega0 = 2 * math.pi * float(sway_frequency(float(zs[0])))
+        elif table is None:
+            grid = np.linspace(float(zs.min()) - 0.05, float(zs.max()) + 0.05, 17)
+            self.table = (grid, np.array([float(sway_frequency(float(z))) for z in grid]))
+
+    def __call__(self, t: float) -> float:
+        if self.constant:
+            return self.omega0
+        grid, f = self.table
+        return 2 * math.pi * float(np.interp(self.height(self.start + t), grid, f))

@@ -105,3 +105,24 @@ def _full(m, d):
     M = np.zeros((m.nv, m.nv))
     mujoco.mj_fullM(m, d, M)
     return M
+
+
+def move_force(value, traction) -> tuple[float, float] | None:
+    """A time_optimal move's ``max_force`` (N, True: the trolley drive's, None/False: none) as
+    ``(F / m_t, m_L / m_t)`` for :func:`~quaycrane_mj.control.time_optimal.time_optimal_profile`;
+    ``traction``: a :class:`Traction` or ``() -> Traction``. Raises ValueError naming the fix."""
+    if value is None or value is False:
+        return None
+    if traction is None:
+        raise ValueError("needs the crane's masses and drive limits: plan with traction (quaycrane runs do)")
+    tr = traction() if callable(traction) else traction
+    if value is True:
+        F = tr.trolley_force
+        if not math.isfinite(F):
+            raise ValueError("true: the MJCF gives the trolley drive no torque limit (drive_limits:motor_trolley); "
+                             "give the force in N")
+    else:
+        F = float(value)
+        if not (math.isfinite(F) and F > 0):
+            raise ValueError(f"{value!r}: a positive force in N, or true for the drive's")
+    return F / tr.trolley_mass, tr.hanging_mass / tr.trolley_mass

@@ -160,10 +160,13 @@ class MoveSpec(_Strict):
     name: str | None = Field(None, pattern=r"^[A-Za-z0-9_.-]+$", max_length=60, examples=["traverse"],
                              description="the move's phase name; default <axis>_<n>")
     profile: Literal["trapezoid", "time_optimal"] = Field("trapezoid", examples=["time_optimal"], description=(
-        "trapezoid (S-curve with jerk); time_optimal: the shortest trolley move within residual_sway and max_sway"))
+        "trapezoid (S-curve with jerk); time_optimal: the shortest trolley move within residual_sway, max_sway and "
+        "max_force, its sway frequency following the planned hoist moves (on the hoist: the trapezoid)"))
     residual_sway: float | None = Field(None, gt=0, examples=[0.001],
                                         description="m; time_optimal: the residual sway amplitude bound (0.001)")
     max_sway: float | None = Field(None, gt=0, examples=[0.035], description="m; time_optimal: the sway bound en route")
+    max_force: float | bool | None = Field(None, examples=[True, 150000.0], description=(
+        "N; time_optimal trolley move: the drive force bound (true: the MJCF's drive limit)"))
 
 
 class ControllerSpec(_Strict):
