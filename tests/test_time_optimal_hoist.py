@@ -32,9 +32,10 @@ def drive():
     return drive_of(load(SCENE).model, 1.0)
 
 
-def _pendulum_residual(t_prof, v_prof, start, height, t_end):
-    """The sway amplitude sqrt(s^2 + (s'/omega)^2) at t_end of s'' = -omega(t)^2 s - a(t), omega from the exact
-    synthetic frequency at the planned height, a the profile's piecewise-constant acceleration (RK4, 1 ms)."""
+def _pendulum_residual(t_prof, v_prof, start, height, t_end, lift=lambda t: 0.0):
+    """The sway amplitude sqrt(s^2 + (s'/omega)^2) at t_end of the pendulum with a changing length,
+    s'' = -(g + z'') / L s - a (s = L theta; the exact synthetic frequency at the planned height, the planned
+    lift acceleration z'', the profile's piecewise-constant trolley acceleration a; RK4, 1 ms)."""
     acc = np.diff(v_prof) / np.diff(t_prof)
 
     def a_of(t):
@@ -45,7 +46,7 @@ def _pendulum_residual(t_prof, v_prof, start, height, t_end):
         return 2 * math.pi * sway_hz(height(t))
 
     def f(t, x):
-        return np.array([x[1], -om(t) ** 2 * x[0] - a_of(t)])
+        return np.array([x[1], -om(t) ** 2 * (1 + lift(t) / G) * x[0] - a_of(t)])
 
     x, t, dt = np.zeros(2), start, 1e-3
     while t < t_end - 1e-12:
@@ -59,7 +60,7 @@ def _pendulum_residual(t_prof, v_prof, start, height, t_end):
 
 
 def _overlapped(drive, hoist_first: bool):
-    traverse = Move("trolley", 0.6, 0.15, 0.3, start=1.0, name="traverse", profile="time_optimal", residual_sway=0.001)
+    traverse = Move("trolley", 0.6, 0.15, 0.3, start=0.6, name="traverse", profile="time_optimal", residual_sway=0.001)
     lift = Move("hoist", 1.5, 0.06, 0.2, start=0.5, name="lift")
     moves = [lift, traverse] if hoist_first else [traverse, lift]
     return plan(moves, drive, trolley_y=0.0, spreader_height=1.0, sway_frequency=sway_hz)
@@ -81,11 +82,18 @@ def test_time_optimal_traverse_during_a_lift_arrives_within_its_residual_sway(dr
     def height(t):
         return 1.0 + float(integral(hz[:, 0], hz[:, 1] * drive.hoist_ratio, np.array([t]))[0])
 
+    def lift(t):
+        i = int(np.searchsorted(hz[:, 0], t, side="right")) - 1
+        if i < 0 or i >= len(hz) - 1:
+            return 0.0
+        return float(np.diff(hz[i:i + 2, 1])[0] / np.diff(hz[i:i + 2, 0])[0]) * drive.hoist_ratio
+
     assert height(tr.start) < height(tr.end) - 0.2  # the lift runs during the traverse
-    got = _pendulum_residual(t_prof, v_prof, tr.start, height, tr.end)
+    assert max(abs(lift(t)) for t in np.linspace(tr.start, tr.end, 500)) == pytest.approx(0.2)  # and accelerates
+    got = _pendulum_residual(t_prof, v_prof, tr.start, height, tr.end, lift)
     assert got <= 0.001 * 1.05  # the 17-point frequency table and the midpoint frequency per step: within 5 %
     fixed = time_optimal_profile(0.6, 0.15, 0.3, 2 * math.pi * sway_hz(height(tr.start)), 0.001)
-    naive = _pendulum_residual(fixed[:, 0], fixed[:, 1], tr.start, height, tr.start + fixed[-1, 0])
+    naive = _pendulum_residual(fixed[:, 0], fixed[:, 1], tr.start, height, tr.start + fixed[-1, 0], lift)
     assert naive > 3 * got and naive > 0.002
 
 

@@ -226,9 +226,24 @@ def plan(moves: Sequence[Move], drive: Drive, *, trolley_y: float, spreader_heig
         if now == hoist_plan:
             return out
         hoist_plan = now
-        heights = _height_function(spreader_height, profiles)
+        heights = (_height_function(spreader_height, profiles), _accel_function(profiles))
     raise MoveError(key, "the time_optimal moves and the hoist moves' timings do not settle (each plan moves the "
                          "other's): give the hoist moves their own start")
+
+
+def _accel_function(profiles):
+    """``t -> z''``: the planned hoist acceleration (m/s^2; the profiles' speed is piecewise linear)."""
+
+    def accel(t: float) -> float:
+        a = 0.0
+        for t0, prof, _ in profiles:
+            tt, vv = prof[:, 0] + t0, prof[:, 1]
+            i = int(np.searchsorted(tt, t, side="right")) - 1
+            if 0 <= i < tt.size - 1 and tt[i + 1] > tt[i]:
+                a += float((vv[i + 1] - vv[i]) / (tt[i + 1] - tt[i]))
+        return a
+
+    return accel
 
 
 def _height_function(z0: float, profiles):
@@ -255,11 +270,12 @@ def _plan_pass(moves, drive, trolley_y, spreader_height, shapers, sway_frequency
     axis_free = {a: 0.0 for a in AXES}  # when the axis's last move ends
     hoist_profiles: list[tuple[float, np.ndarray, float]] = []  # (start, load-speed profile, origin)
     prev_end = 0.0
-    height_at = heights or _height_function(spreader_height, hoist_profiles)
+    height_at, accel_at = heights or (_height_function(spreader_height, hoist_profiles),
+                                      _accel_function(hoist_profiles))
 
     def along(start):
         def make(window):
-            f = FrequencyAlong(height_at, start, window, sway_frequency, tables.get("omega"))
+            f = FrequencyAlong(height_at, start, window, sway_frequency, tables.get("omega"), accel=accel_at)
             if not f.constant:
                 tables.setdefault("omega", f.table)
             return f

@@ -174,16 +174,23 @@ class MPCController:
         self.calls: list[float] = []  # wall time of each call (s): both QPs, a rebuild, the filter
         self.log = []  # (t, commanded trolley speed m/s, sway estimate m, commanded lift speed m/s)
 
-    def omega(self, z: float) -> float:
-        return 2 * math.pi * self.scale * self.setup.sway_frequency(z)
+    def omega(self, z: float, lift_accel: float = 0.0) -> float:
+        """The design model's frequency (rad/s) at height z, with the ropes pulling ``m (g + z'')`` while the
+        hoist accelerates the load (:class:`~quaycrane_mj.control.time_optimal.FrequencyAlong`)."""
+        return 2 * math.pi * self.scale * self.setup.sway_frequency(z) * math.sqrt(max(1.0 + lift_accel / 9.81, 0.0))
 
-    def _omegas(self, heights) -> np.ndarray:
-        """The design frequencies (rad/s, on a 1e-4 grid) at the heights (m, on a 0.1 mm grid: 6e-5 rad/s)."""
+    def _lift_accel(self, t: float) -> float:
+        hz = self.setup.hoist_reference
+        return float(hz(t)[2]) if hz is not None else 0.0
+
+    def _omegas(self, heights, lift) -> np.ndarray:
+        """The design frequencies (rad/s, on a 1e-4 grid) at the heights (m, on a 0.1 mm grid: 6e-5 rad/s)
+        and the plan's lift accelerations (m/s^2)."""
         out, cache = np.empty(len(heights)), self._om_cache
-        for k, zk in enumerate(np.round(heights, 4)):
-            om = cache.get(zk)
+        for k, (zk, bk) in enumerate(zip(np.round(heights, 4), lift)):
+            om = cache.get((zk, bk))
             if om is None:
-                om = cache[zk] = round(self.omega(float(zk)), 4)
+                om = cache[(zk, bk)] = round(self.omega(float(zk), float(bk)), 4)
             out[k] = om
         return out
 
@@ -205,7 +212,7 @@ class MPCController:
         for k in range(n):
             t = k * h
             yv[k] = ref(t)[:2]
-            om = round(self.omega(href(t + 0.5 * h)) if href else self._om0, 4)
+            om = round(self.omega(href(t + 0.5 * h), self._lift_accel(t + 0.5 * h)) if href else self._om0, 4)
             if om not in cache:
                 A, B = discretise(om, 0.0, hs)
                 cache[om] = (A[2:, 2:], B[2:, 0])
@@ -250,7 +257,7 @@ class MPCController:
             self._om0 = self.omega(z)
             if not hasattr(self, "_plan"):
                 self._tables()
-        om_now = self.omega(z)
+        om_now = self.omega(z, self._lift_accel(t))
         s, ds = self.filter.measure(float(sensors[self.sensor][1]) - y, om_now)
         h, N = self.mpc.h, self.mpc.N
         i = int(round(t * self.rate))
@@ -259,12 +266,14 @@ class MPCController:
         # the planned heights plus the hoist QP's predicted correction (on a 1 mm grid: 0.03 % of the frequency)
         t0 = math.floor(t / h + 1e-9) * h
         href = self.setup.height_reference or (lambda _t: z)
-        heights = np.array([href(t0 + (k + 0.5) * h) for k in range(N)])
+        mids = [t0 + (k + 0.5) * h for k in range(N)]
+        heights = np.array([href(tk) for tk in mids])
+        lift = [self._lift_accel(tk) for tk in mids]
         out = {}
         if "hoist" in around:
             dz, out = self._hoist_step(i, z, around["hoist"])
             heights = heights + np.round(dz, 3)
-        omegas = self._omegas(heights)
+        omegas = self._omegas(heights, lift)
         v = self.v_cmd
         if self.speed_state == "encoder" and self.y_prev is not None:
             v = (y - self.y_prev) * self.rate

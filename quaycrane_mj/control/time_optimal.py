@@ -152,15 +152,17 @@ class FrequencyAlong:
     """The sway frequency (rad/s) along a plan's heights, from a move's start: ``omega(t)`` for
     :func:`time_optimal_profile` (trolley + hoist).
 
-    ``height(t)`` (m, absolute time) is the planned spreader height and ``sway_frequency(z)`` (Hz) the model's
-    mode (a modal analysis: ~30 ms a call). Where the height stays put over the move's window (``window``
+    ``height(t)`` (m, absolute time) is the planned spreader height, ``accel(t)`` (m/s^2) its acceleration and
+    ``sway_frequency(z)`` (Hz) the model's mode (a modal analysis: ~30 ms a call). While the hoist accelerates
+    the load the ropes pull ``m (g + z'')``: the frequency is ``omega(z) sqrt(1 + z'' / g)`` (a pendulum's
+    offset ``s = L theta`` obeys ``s'' = -(g - L'') / L s - a`` exactly, ``L' = -z'``). Where the height stays put over the move's window (``window``
     seconds from ``start``, sampled at 64 points to 1e-9 m) the frequency is that one number, exactly; where it
     changes, ``sway_frequency`` is tabulated at 17 heights over the plan's range (``1 / sqrt(L)`` is smooth:
     linear interpolation to 1e-4, as the controller's table) and interpolated.
     """
 
-    def __init__(self, height, start: float, window: float, sway_frequency, table=None):
-        self.height, self.start = height, float(start)
+    def __init__(self, height, start: float, window: float, sway_frequency, table=None, accel=None, g: float = 9.81):
+        self.height, self.start, self.accel, self.g = height, float(start), accel, float(g)
         zs = np.array([height(self.start + t) for t in np.linspace(0.0, window, 64)])
         self.constant = float(np.ptp(zs)) < 1e-9
         self.table = table
@@ -174,4 +176,6 @@ class FrequencyAlong:
         if self.constant:
             return self.omega0
         grid, f = self.table
-        return 2 * math.pi * float(np.interp(self.height(self.start + t), grid, f))
+        t = self.start + t
+        lift = 1.0 if self.accel is None else math.sqrt(max(1.0 + float(self.accel(t)) / self.g, 0.0))
+        return 2 * math.pi * float(np.interp(self.height(t), grid, f)) * lift
