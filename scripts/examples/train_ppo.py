@@ -3,8 +3,8 @@
     pip install 'quaycrane-mj[rl]' stable-baselines3      # stable-baselines3 pulls PyTorch (not a project extra)
     python scripts/examples/train_ppo.py [--timesteps 20000] [--envs 4] [--seed 0]
 
-Budget: ``--timesteps`` control steps (default 20 000 at 10 Hz: 2000 simulated seconds, 1e8 physics steps of
-2e-5 s; on one core of a laptop roughly an hour); not run by the tests. After training it runs the policy
+Budget: ``--timesteps`` control steps (default 20 000 at 10 Hz: 2000 simulated seconds; training at 1e-4 s
+steps, ``--set``, about 100 control steps a second on one core: 100 000 took 21 min here); not run by the tests. After training it runs the policy
 deterministically on 0.6 m traverses (target fixed with ``options={"target": ...}``, the trolley starting at
 the rail's 0) and reports, per episode, the cycle time (when the environment terminated: trolley within 5 mm
 of the target, slower than 5 mm/s, sway within 5 mm) and the residual sway (peak |spreader - trolley| Y over
@@ -34,11 +34,12 @@ def evaluate(env, act, target=0.6, seconds=10.0):
         if term and arrived is None:
             arrived = t
             break
+    miss = abs(float(obs[0]))  # |y - target| (m, the encoder's reading) when it arrived or the time ran out
     sway = []
     for _ in range(int(round(2.0 / env.period))):
         obs, r, term, trunc, info = env.step(np.array([0.0], np.float32))
         sway.append(abs(info["sway"]))
-    return arrived, max(sway)
+    return arrived, max(sway), miss
 
 
 def planned_actions(env, kind, distance=0.6):
@@ -68,6 +69,7 @@ def main(argv=None) -> int:
                    help="scenario overrides for the training environments (default timestep=1e-4: the observation "
                         "equals the 2e-5 s one to 7 digits, five times faster; the evaluation uses the scenario's own)")
     p.add_argument("--json", type=Path, help="write the table's numbers here too")
+    p.add_argument("--save", type=Path, help="save the trained policy here (Stable-Baselines3's zip)")
     a = p.parse_args(argv)
     overrides = ["timestep=1e-4"] if a.overrides is None else a.overrides
     try:
@@ -87,21 +89,26 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     model.learn(total_timesteps=a.timesteps)
     train_s = time.perf_counter() - t0
+    if a.save:
+        model.save(a.save)
     env = CraneEnv(episode_seconds=12.0)
     rows = {"ppo": evaluate(env, lambda obs, t: model.predict(obs, deterministic=True)[0])}
     for kind in ("unshaped", "zv", "zvd", "time_optimal"):
         rows[kind] = evaluate(env, planned_actions(env, kind))
     print(f"PPO after {a.timesteps} control steps ({a.timesteps / 10:.0f} simulated s, {train_s:.0f} s of training, "
           f"overrides {overrides}), 0.6 m traverse at 1.3 m:")
-    print("| command | cycle time (terminated after) | residual sway (2 s after) |\n| --- | ---: | ---: |")
-    for k, (arr, sway) in rows.items():
-        print(f"| {k} | {'not within the episode' if arr is None else f'{arr:.2f} s'} | {sway * 1e3:.2f} mm |")
+    print("| command | cycle time (terminated after) | residual sway (2 s after) | distance left |\n"
+          "| --- | ---: | ---: | ---: |")
+    for k, (arr, sway, miss) in rows.items():
+        print(f"| {k} | {'not within the episode' if arr is None else f'{arr:.2f} s'} | {sway * 1e3:.2f} mm | "
+              f"{miss * 1e3:.1f} mm |")
     if a.json:
         import json
 
         a.json.write_text(json.dumps({"timesteps": a.timesteps, "envs": a.envs, "seed": a.seed, "overrides": overrides,
-                                      "train_seconds": train_s, "rows": {k: {"cycle_time_s": arr, "residual_sway_m": sw}
-                                                                          for k, (arr, sw) in rows.items()}}, indent=1))
+                                      "train_seconds": train_s,
+                                      "rows": {k: {"cycle_time_s": arr, "residual_sway_m": sw, "distance_left_m": d}
+                                               for k, (arr, sw, d) in rows.items()}}, indent=1))
     return 0
 
 
