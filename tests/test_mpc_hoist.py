@@ -173,3 +173,33 @@ def test_bad_hoist_keys_are_named(item, key):
     with pytest.raises((ScenarioError, ValueError)) as e:
         Simulation("mpc_traverse", ["duration=3.0", item])
     assert key in str(e.value)
+
+
+def test_ramp_outputs_are_checked():
+    from quaycrane_mj.control.controllers import ControllerError, check_output
+
+    motors = ("motor_trolley", "motor_hoist_left")
+    got = check_output({"motor_trolley": 1.0, "ramp:motor_trolley": 30.0}, motors, 0.5)
+    assert got == {"motor_trolley": 1.0, "ramp:motor_trolley": 30.0}
+    with pytest.raises(ControllerError, match="without 'motor_trolley'"):
+        check_output({"ramp:motor_trolley": 30.0}, motors, 0.5)
+    with pytest.raises(ControllerError, match="finite"):
+        check_output({"motor_trolley": 1.0, "ramp:motor_trolley": float("inf")}, motors, 0.5)
+    with pytest.raises(ControllerError, match="the motors are"):
+        check_output({"motor_trolley": 1.0, "ramp:motor_x": 1.0}, motors, 0.5)
+
+
+def test_mpc_lift_start_kicks_the_ropes_no_more_than_the_planned_lift():
+    """The MPC's commands ramp over each tick (a first-order hold, the model's held acceleration): its lift
+    start loads the ropes as the planned lift does (held commands stepped 2 mm/s a tick, eq. 1's slip turned
+    each step into a torque kick: peak rope force 1.20 x static on move_cycle_mpc.yaml against 1.04)."""
+    from quaycrane_mj import Simulation
+
+    lift = "[{name: lift, axis: hoist, to: 1.36, speed: 0.06, accel: 0.2, start: 0.1}]"
+    peaks = {}
+    for axes in ("[trolley, hoist]", "[trolley]"):
+        res = Simulation("mpc_traverse", ["duration=1.5", f"moves={lift}", f"controller.params.axes={axes}"]).run()
+        total = sum(res[n] for n in res.channels if n.endswith("_tension") and n.startswith("cable_"))
+        peaks[axes] = float(total.max() / np.median(total[:10]))
+    assert peaks["[trolley, hoist]"] == pytest.approx(peaks["[trolley]"], rel=0.01)
+    assert peaks["[trolley]"] < 1.1

@@ -185,7 +185,9 @@ def load_user_class(spec: str, base_dir: str | Path | None = None):
 
 
 def check_output(out: Any, motors: Sequence[str], t: float) -> dict[str, float]:
-    """A controller's return value as ``{motor: rad/s}`` plus ``{"brake:<motor>": bool}``, or an error."""
+    """A controller's return value as ``{motor: rad/s}`` plus ``{"brake:<motor>": bool}`` and
+    ``{"ramp:<motor>": rad/s^2}`` (the speed then ramps at that rate from the tick on: a first-order hold;
+    it needs the motor's speed in the same return), or an error."""
     if out is None:
         return {}
     if not isinstance(out, Mapping):
@@ -193,18 +195,23 @@ def check_output(out: Any, motors: Sequence[str], t: float) -> dict[str, float]:
                               f"{{motor: rad/s}}, e.g. {{'motor_trolley': 50.0}}")
     res: dict[str, float] = {}
     for k, v in out.items():
-        motor = k[len("brake:"):] if isinstance(k, str) and k.startswith("brake:") else k
+        prefix = next((p for p in ("brake:", "ramp:") if isinstance(k, str) and k.startswith(p)), "")
+        motor = k[len(prefix):] if prefix else k
         if motor not in motors:
             raise ControllerError(f"the controller returned {k!r} at t = {t:g} s; the motors are {', '.join(motors)}")
-        if k.startswith("brake:"):
+        if prefix == "brake:":
             res[k] = bool(v)
             continue
+        if prefix == "ramp:" and motor not in out:
+            raise ControllerError(f"the controller returned {k!r} at t = {t:g} s without {motor!r}: a ramp starts "
+                                  f"from the speed it returns with it")
         try:
             x = float(v)
         except (TypeError, ValueError):
             raise ControllerError(f"the controller returned {k!r}: {type(v).__name__} at t = {t:g} s; expected a "
                                   f"speed in rad/s (a number)") from None
         if not math.isfinite(x):
-            raise ControllerError(f"the controller returned {k!r}: {x} at t = {t:g} s; speeds must be finite")
+            raise ControllerError(f"the controller returned {k!r}: {x} at t = {t:g} s; speeds and ramps must be "
+                                  f"finite")
         res[k] = x
     return res

@@ -288,9 +288,12 @@ class MPCController:
         step = float(np.clip(v_plan_next - x_plan[1] + da / self.rate, lo / self.rate, hi / self.rate))
         v_new = float(np.clip(self.v_cmd + step, -self.v_max, self.v_max))
         self.filter.predict((v_new - self.v_cmd) * self.rate, om_now)
+        # a first-order hold: the command ramps from this tick's speed to the next's (the model's held
+        # acceleration; held speeds would step by a_max / rate a tick and kick the motors' torque)
+        out[TROLLEY_MOTOR] = self.v_cmd / self.ratio
+        out[f"ramp:{TROLLEY_MOTOR}"] = (v_new - self.v_cmd) * self.rate / self.ratio
         self.v_cmd = v_new
         self.log.append((t, v_new, s, math.nan if self.w_cmd is None else self.w_cmd))
-        out[TROLLEY_MOTOR] = v_new / self.ratio
         self.calls.append(_time.perf_counter() - c0)
         return out
 
@@ -312,9 +315,11 @@ class MPCController:
         # the tick's change within the acceleration bounds (the force-narrowed ones: hoist_force)
         step = float(np.clip(w_next - wp + float(b[0]) / self.rate, self.hoist.b_lo / self.rate,
                              self.hoist.b_hi / self.rate))
-        self.w_cmd = float(np.clip(self.w_cmd + step, -self.w_max, self.w_max))
-        cmd = self.w_cmd / self.setup.drive.hoist_ratio
-        return mid, {m: cmd for m in HOIST_MOTORS}
+        w_old, self.w_cmd = self.w_cmd, float(np.clip(self.w_cmd + step, -self.w_max, self.w_max))
+        r = self.setup.drive.hoist_ratio
+        out = {m: w_old / r for m in HOIST_MOTORS}  # ramped to the next tick's speed (first-order hold)
+        out.update({f"ramp:{m}": (self.w_cmd - w_old) * self.rate / r for m in HOIST_MOTORS})
+        return mid, out
 
     def info(self) -> dict:
         out = {"mpc": self.mpc.stats()}

@@ -162,11 +162,11 @@ class Controller(Plugin):
         self.wall_max = max(self.wall_max, dw)
         with self.link.guard("__call__", t):  # its return value's conversions run its code too
             commands = check_output(out, MOTORS, t)
-        for key, val in commands.items():  # held until the next tick
+        for key, val in commands.items():  # held (or ramped) until the next tick
             if key.startswith("brake:"):
                 self.motor.set_brake(model, data, key[len("brake:"):], bool(val))
-            else:
-                self.motor.command(key, val)
+            elif not key.startswith("ramp:"):
+                self.motor.command(key, val, commands.get(f"ramp:{key}", 0.0), data.time)
         self._k += 1
 
     def snapshot_extra(self):

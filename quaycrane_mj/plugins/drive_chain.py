@@ -47,11 +47,13 @@ DriveState = collections.namedtuple("DriveState", [
 
 
 @kernel
-def overrides(omega0, override):
-    """A controller's speed commands (finite entries of ``override``) replace the scenario's table."""
+def overrides(omega0, override, t):
+    """A controller's speed commands replace the scenario's table: ``override[k] = (omega0, rate, t0)``, the
+    speed ``omega0 + rate (t - t0)`` (rad/s; a ramp over the controller's tick, or held at rate 0) where
+    ``omega0`` is finite."""
     for k in range(omega0.size):
-        if math.isfinite(override[k]):
-            omega0[k] = override[k]
+        if math.isfinite(override[k, 0]):
+            omega0[k] = override[k, 0] + override[k, 1] * (t - override[k, 2])
 
 
 @kernel
@@ -92,7 +94,7 @@ def drive_kernel(t, dt, mp, dp, D, S):
     """Exact mode, before mj_step2: the chains' exact step with the other forces held; their average
     internal force over the step goes into ``qfrc_applied``."""
     evaluate_table(t + 0.5 * dt, S.knots, S.table, S.slope, S.cursor, S.omega0)  # mid-step: exact for ramps
-    overrides(S.omega0, S.override)
+    overrides(S.omega0, S.override, t + 0.5 * dt)
     # forces on bodies that move with a chain's dofs (the trolley's drag), as generalised forces
     sc = S.scratch
     sc[:] = 0.0

@@ -81,7 +81,7 @@ def motor_kernel(t, dt, mp, dp, D, S):
     ``actearly`` applies over the step) stays within the limit L (:mod:`.drive_limits`); then the wheels'
     adhesion."""
     evaluate_table(t, S.knots, S.table, S.slope, S.cursor, S.omega0)
-    overrides(S.omega0, S.override)
+    overrides(S.omega0, S.override, t)
     for k in range(S.ids.size):
         a = S.ids[k]
         w = D.actuator_velocity[a]
@@ -184,8 +184,9 @@ class AsynchronousMotors(Plugin):
         self.events = sorted(events, key=lambda e: (e[0], e[1]))
         self._k = 0
         self.brake_on = np.zeros(len(MOTORS), dtype=bool)
-        #: Speed commands set by a controller between steps (rad/s at the shaft; NaN: the scenario's table).
-        self.override = np.full(len(MOTORS), np.nan)
+        #: Speed commands set by a controller between steps: per motor (rad/s at the shaft, its rate rad/s^2,
+        #: the time it holds from s); NaN speed: the scenario's table.
+        self.override = np.full((len(MOTORS), 3), np.nan)
         self._limits(m)
         if self.drives == "explicit":
             self.kernel = motor_kernel
@@ -393,10 +394,15 @@ class AsynchronousMotors(Plugin):
                 model.eq_data[eq, 0] = data.qpos[qadr] - model.qpos0[qadr]  # lock where the shaft is now
             data.eq_active[eq] = on
 
-    def command(self, motor: str, omega0: float | None) -> None:
+    def command(self, motor: str, omega0: float | None, rate: float = 0.0, t0: float = 0.0) -> None:
         """Set ``motor``'s synchronous speed (rad/s at its shaft) from now on, e.g. from a controller's
-        ``on_stop``; None hands it back to the scenario's speed table."""
-        self.override[MOTORS.index(motor)] = np.nan if omega0 is None else float(omega0)
+        ``on_stop``: ``omega0 + rate (t - t0)`` (a ramp: a first-order hold over a controller's tick; held at
+        rate 0); None hands it back to the scenario's speed table."""
+        k = MOTORS.index(motor)
+        if omega0 is None:
+            self.override[k] = np.nan
+        else:
+            self.override[k] = (float(omega0), float(rate), float(t0))
 
     def set_brake(self, model: mujoco.MjModel, data: mujoco.MjData, motor: str, engaged: bool) -> None:
         """Engage or release ``motor``'s brake now (between steps), as a scenario event would."""
