@@ -131,48 +131,49 @@ class TrolleyMPC:
         if key not in dare:
             dare[key] = solve_discrete_are(A, B, Q[-1], np.array([[r]]))
         P = dare[key]
-        Qs = Q[1:N] + [P]
+        Qs = np.stack(Q[1:N] + [P])  # (N, 4, 4): the costs of x_1 .. x_N
+        SuK, SxK = Su[1:], Sx[1:]
+        QSu = np.einsum("kij,kjb->kib", Qs, SuK)  # Q_k Su_k
         H = np.zeros((n, n))
         F = np.zeros((n, 4))  # q = F @ x0 - G @ Xr - 2 r Ar (Xr: the reference states x_1..x_N, stacked)
         G = np.zeros((n, 4 * N))
-        for k in range(1, N + 1):
-            Suk, Qk = Su[k], Qs[k - 1]
-            H[:N, :N] += Suk.T @ Qk @ Suk
-            F[:N] += Suk.T @ Qk @ Sx[k]
-            G[:N, 4 * (k - 1):4 * k] = 2 * Suk.T @ Qk
+        H[:N, :N] = np.einsum("kia,kib->ab", SuK, QSu)
+        F[:N] = np.einsum("kia,kib->ab", QSu, SxK)
+        G[:N] = 2 * QSu.transpose(2, 0, 1).reshape(N, 4 * N)  # block k: 2 Su_k' Q_k
         self.G, self.r = G, r
         H[:N, :N] += r * np.eye(N)
         H[N, N] = self.rho
         H, F = 2 * H, 2 * F
-        rows, shift, lo, hi, tags = [], [], [], [], []  # rows: z-coefficients, x0-coefficients, bounds, (kind, k)
-
-        def add(coef_u, coef_x, l_, u_, slack=0.0, tag=("", 0)):
-            rows.append(np.concatenate([coef_u, [slack]]))
-            shift.append(coef_x)
-            lo.append(l_)
-            hi.append(u_)
-            tags.append(tag)
-
-        inf = np.inf
-        for k in range(N):
-            add(np.eye(N)[k], np.zeros(4), -self.a_max, self.a_max, tag=("a", k))
-        for k in range(1, N + 1):
-            add(Su[k][1], Sx[k][1], -self.v_max, self.v_max, tag=("v", k))
-            add(Su[k][0], Sx[k][0], self.rail[0], self.rail[1], tag=("y", k))  # offset by the target at each call
-            add(Su[k][2], Sx[k][2], -inf, self.s_max, -1.0, tag=("s", k))
-            add(Su[k][2], Sx[k][2], -self.s_max, inf, 1.0, tag=("s", k))
+        inf, I, zc = np.inf, np.eye(N), np.zeros((N, 1))
+        # rows (z-coefficients, x0-coefficients, bounds, tags): the accelerations; per knot k = 1 .. N the speed,
+        # the rail (offset by the target at each call) and the sway's two soft sides; the arrival amplitude's
+        # four; the drive force per step; the slack's sign
+        blocks = [(np.hstack([I, zc]), np.zeros((N, 4)), np.full(N, -self.a_max), np.full(N, self.a_max),
+                   [("a", k) for k in range(N)])]
+        R = np.stack([SuK[:, 1], SuK[:, 0], SuK[:, 2], SuK[:, 2]], axis=1).reshape(4 * N, N)
+        X = np.stack([SxK[:, 1], SxK[:, 0], SxK[:, 2], SxK[:, 2]], axis=1).reshape(4 * N, 4)
+        blocks.append((np.hstack([R, np.tile([0.0, 0.0, -1.0, 1.0], N)[:, None]]), X,
+                       np.tile([-self.v_max, self.rail[0], -inf, -self.s_max], N),
+                       np.tile([self.v_max, self.rail[1], self.s_max, inf], N),
+                       [(kind, k) for k in range(1, N + 1) for kind in "vyss"]))
         wN = float(omegas[-1])
+        ar, ax = [], []
         for i, scale in ((2, 1.0), (3, 1.0 / wN)):
-            add(Su[N][i] * scale, Sx[N][i] * scale, -inf, self.s_arr, -1.0, tag=("A", i))
-            add(Su[N][i] * scale, Sx[N][i] * scale, -self.s_arr, inf, 1.0, tag=("A", i))
+            ar += [np.append(Su[N][i] * scale, -1.0), np.append(Su[N][i] * scale, 1.0)]
+            ax += [Sx[N][i] * scale] * 2
+        blocks.append((np.array(ar), np.array(ax), np.array([-inf, -self.s_arr] * 2), np.array([self.s_arr, inf] * 2),
+                       [("A", 2), ("A", 2), ("A", 3), ("A", 3)]))
         if self.force is not None:  # the drive's force m_t a - m_l omega^2 s (the rope's pull) within F_max, per m_t
             f, c = self.force
-            for k in range(N):
-                w2 = c * float(omegas[k]) ** 2
-                add(np.eye(N)[k] - w2 * Su[k][2], -w2 * Sx[k][2], -f, f, tag=("f", k))
-        add(np.zeros(N), np.zeros(4), 0.0, inf, 1.0)
-        self.Aq, self.Cx = np.array(rows), np.array(shift)
-        self.lo0, self.hi0 = np.array(lo), np.array(hi)
+            w2 = c * np.asarray(omegas, float)[:N] ** 2
+            blocks.append((np.hstack([I - w2[:, None] * Su[:N, 2, :], zc]), -w2[:, None] * Sx[:N, 2, :],
+                           np.full(N, -f), np.full(N, f), [("f", k) for k in range(N)]))
+        blocks.append((np.append(np.zeros(N), 1.0)[None, :], np.zeros((1, 4)), np.array([0.0]), np.array([inf]),
+                       [("", 0)]))
+        self.Aq, self.Cx = np.vstack([b[0] for b in blocks]), np.vstack([b[1] for b in blocks])
+        lo, hi = np.concatenate([b[2] for b in blocks]), np.concatenate([b[3] for b in blocks])
+        tags = [t for b in blocks for t in b[4]]
+        self.lo0, self.hi0 = lo, hi
         self.tags = tags
         self.is_rail = np.array([t[0] == "y" for t in tags])
         self._kinds = {kind: (np.array([i for i, t in enumerate(tags) if t[0] == kind], int),

@@ -31,6 +31,11 @@ import numpy as np
 from .mpc import _masked_csc, require_osqp
 
 
+#: OSQP's ADMM step at the start of every solve (its default): a solve is then a function of its data alone, and
+#: a run restored from a snapshot (its solver rebuilt) repeats the uninterrupted run bit for bit.
+RHO = 0.1
+
+
 def double_integrator(h: float) -> tuple[np.ndarray, np.ndarray]:
     return np.array([[1.0, h], [0.0, 1.0]]), np.array([[0.5 * h * h], [h]])
 
@@ -97,7 +102,7 @@ class HoistMPC:
         s.setup(P=_masked_csc(self.H, np.triu(np.ones(self.H.shape, bool))), q=np.zeros(self.N),
                 A=_masked_csc(self.Aq, self.Aq != 0), l=np.full(n, -np.inf), u=np.full(n, np.inf), eps_abs=self.eps,
                 eps_rel=self.eps, polishing=False, verbose=False, warm_starting=True, adaptive_rho=True,
-                adaptive_rho_interval=25, max_iter=4000)
+                adaptive_rho_interval=25, rho=RHO, max_iter=4000)
         self._solver = s
 
     def __deepcopy__(self, memo):
@@ -124,6 +129,7 @@ class HoistMPC:
                              self.range[1] - plan["z"]]) - off
         np.minimum(lo, hi, out=lo)  # a plan exactly at a limit: the deviation 0 stays feasible
         self._solver.update(q=self.F @ d0, l=np.where(np.isfinite(lo), lo, -inf), u=np.where(np.isfinite(hi), hi, inf))
+        self._solver.update_settings(rho=RHO)  # rho adapts within a solve only: each solve a function of its data
         if self._warm is not None:
             self._solver.warm_start(x=self._warm[0], y=self._warm[1])
         res = self._solver.solve(raise_error=False)
