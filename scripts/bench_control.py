@@ -6,8 +6,9 @@
    0.2 s, OSQP warm-started) tracking the 0.6 m time-optimal traverse (the correction around the plan, as the
    controller solves it) on its own linear model at 100 Hz for
    8 s (800 solves, the plant the design model: only the solver is timed): median, 99th percentile, max,
-   mean OSQP iterations. With ``--closed-loop`` also ``scripts/mpc_traverse.yaml`` on the MuJoCo crane
-   (``info["controller"]["mpc"]``: the same figures in a run).
+   mean OSQP iterations. With ``--closed-loop`` also ``scripts/mpc_traverse.yaml`` and
+   ``scripts/move_cycle_overlap_mpc.yaml`` (both axes under the MPC) on the MuJoCo crane
+   (``info["controller"]``: the same figures in a run, the whole call's and the hoist QP's).
 2. **Environment speed**: ``CraneEnv`` (``quaycrane/TrolleyMove-v0``, 10 Hz control, 5000 physics steps
    of 2e-5 s a control step: 5000) stepped for ``--seconds`` of simulated time with a constant action, alone and
    ``--envs`` in a ``SyncVectorEnv``; physics steps and control steps per second, against the batch
@@ -82,11 +83,18 @@ def mpc_solve_times(seconds: float = 8.0, rate: float = 100.0) -> dict:
 
 
 def closed_loop() -> dict:
+    """``mpc_traverse.yaml`` (trolley only moving) and ``move_cycle_overlap_mpc.yaml`` (both axes, the rope
+    length changing during the traverse): the runs' ``info["controller"]`` figures."""
     import quaycrane_mj as qc
 
-    t0 = time.perf_counter()
-    res = qc.Simulation("mpc_traverse").run()
-    return {"wall_seconds": time.perf_counter() - t0, **res.info["controller"]["mpc"]}
+    out = {}
+    for name in ("mpc_traverse", "move_cycle_overlap_mpc"):
+        t0 = time.perf_counter()
+        res = qc.Simulation(name).run()
+        ctl = res.info["controller"]
+        out[name] = {"wall_seconds": time.perf_counter() - t0, **ctl["mpc"],
+                     "hoist": ctl.get("mpc_hoist"), "seconds_per_call_mean": ctl.get("seconds_per_call_mean")}
+    return out
 
 
 def env_speed(seconds: float, n_envs: int) -> dict:
@@ -131,7 +139,8 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--seconds", type=float, default=2.0, help="simulated seconds of each environment run")
     p.add_argument("--envs", type=int, default=4, help="environments in the vector version")
-    p.add_argument("--closed-loop", action="store_true", help="also run scripts/mpc_traverse.yaml (MuJoCo)")
+    p.add_argument("--closed-loop", action="store_true",
+                   help="also run scripts/mpc_traverse.yaml and move_cycle_overlap_mpc.yaml (MuJoCo)")
     p.add_argument("--json", type=Path)
     a = p.parse_args(argv)
     out = {"host": {"cpus": os.cpu_count(), "load_average_1min_at_start": os.getloadavg()[0],
@@ -139,7 +148,7 @@ def main(argv=None) -> int:
     out["mpc_100hz"] = mpc_solve_times()
     print(json.dumps(out, indent=1), flush=True)
     if a.closed_loop:
-        out["mpc_traverse"] = closed_loop()
+        out["closed_loop"] = closed_loop()
     out["environment"] = env_speed(a.seconds, a.envs)
     print(json.dumps(out, indent=1))
     if a.json:

@@ -223,6 +223,10 @@ class MPCController:
             sway[k + 1], acc[k] = x, (min(a), max(a), sum(a) / substeps)
         yv[n] = ref(n * h)[:2]
         self._plan = {"yv": yv, "acc": acc, "sway": sway}
+        if href is not None:  # the heights and lift accelerations at the prediction steps' midpoints, (j + 1/2) step
+            hp = self.mpc.h
+            mids = (np.arange(int(math.ceil(n * h / hp)) + self.mpc.N + 1) + 0.5) * hp
+            self._plan["mid"] = np.array([[href(tk), self._lift_accel(tk)] for tk in mids])
         hz = self.setup.hoist_reference
         if self.hoist is not None and hz is not None:
             zw = np.array([hz(k * h)[:2] for k in range(n + 1)])
@@ -264,11 +268,12 @@ class MPCController:
         around, x_plan = self.plan_around(i)
         # the horizon's frequencies on a grid of steps (rebuilt once a step while the rope length changes), at
         # the planned heights plus the hoist QP's predicted correction (on a 1 mm grid: 0.03 % of the frequency)
-        t0 = math.floor(t / h + 1e-9) * h
-        href = self.setup.height_reference or (lambda _t: z)
-        mids = [t0 + (k + 0.5) * h for k in range(N)]
-        heights = np.array([href(tk) for tk in mids])
-        lift = [self._lift_accel(tk) for tk in mids]
+        j0 = int(math.floor(t / h + 1e-9))
+        if "mid" in self._plan:
+            mid = self._plan["mid"][min(j0, len(self._plan["mid"]) - N):][:N]
+            heights, lift = mid[:, 0], mid[:, 1]
+        else:
+            heights, lift = np.full(N, z), np.zeros(N)
         out = {}
         if "hoist" in around:
             dz, out = self._hoist_step(i, z, around["hoist"])

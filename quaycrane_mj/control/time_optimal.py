@@ -155,7 +155,8 @@ class FrequencyAlong:
     ``height(t)`` (m, absolute time) is the planned spreader height, ``accel(t)`` (m/s^2) its acceleration and
     ``sway_frequency(z)`` (Hz) the model's mode (a modal analysis: ~30 ms a call). While the hoist accelerates
     the load the ropes pull ``m (g + z'')``: the frequency is ``omega(z) sqrt(1 + z'' / g)`` (a pendulum's
-    offset ``s = L theta`` obeys ``s'' = -(g - L'') / L s - a`` exactly, ``L' = -z'``). Where the height stays put over the move's window (``window``
+    offset ``s = L theta`` obeys ``s'' = -(g - L'') / L s - a`` exactly, ``L' = -z'``). Where the height stays
+    put over the move's window (``window``
     seconds from ``start``, sampled at 64 points to 1e-9 m) the frequency is that one number, exactly; where it
     changes, ``sway_frequency`` is tabulated at 17 heights over the plan's range (``1 / sqrt(L)`` is smooth:
     linear interpolation to 1e-4, as the controller's table) and interpolated.

@@ -4,8 +4,8 @@
     python scripts/examples/train_ppo.py [--timesteps 20000] [--envs 4] [--seed 0]
 
 Budget: ``--timesteps`` control steps (default 20 000 at 10 Hz: 2000 simulated seconds; training at 1e-4 s
-steps, ``--set``, about 100 control steps a second on one core: 100 000 took 21 min here); not run by the tests. After training it runs the policy
-deterministically on 0.6 m traverses (target fixed with ``options={"target": ...}``, the trolley starting at
+steps, ``--set``, about 100 control steps a second on one core: 100 000 took 21 min here); not run by the
+tests. After training it runs the policy deterministically on 0.6 m traverses (target fixed with ``options={"target": ...}``, the trolley starting at
 the rail's 0) and reports, per episode, the cycle time (when the environment terminated: trolley within 5 mm
 of the target, slower than 5 mm/s, sway within 5 mm) and the residual sway (peak |spreader - trolley| Y over
 the 2 s after), against the same traverse unshaped, ZV- and ZVD-shaped and time-optimal, commanded through
