@@ -203,3 +203,29 @@ def test_mpc_lift_start_kicks_the_ropes_no_more_than_the_planned_lift():
         peaks[axes] = float(total.max() / np.median(total[:10]))
     assert peaks["[trolley, hoist]"] == pytest.approx(peaks["[trolley]"], rel=0.01)
     assert peaks["[trolley]"] < 1.1
+
+
+def test_unconstrained_optimum_is_osqps_answer_and_osqp_takes_over_when_a_bound_binds():
+    """Where no constraint binds, -P^-1 q (exact) is OSQP's solution to its tolerance; where one binds (a
+    large position error against a 0.3 m/s^2 limit) OSQP solves it and the bound holds."""
+    from quaycrane_mj.control.feedback import Weights
+    from quaycrane_mj.control.mpc import TrolleyMPC
+
+    def mpc():
+        return TrolleyMPC(step=0.2, horizon=40, weights=Weights(0.02, 0.05, 0.005, 0.3), v_max=0.15, a_max=0.3,
+                          s_max=0.04, s_arrival=0.001, rail=(-1.0, 1.0), eps=1e-7)
+
+    om = [2 * np.pi * 0.485] * 40
+    x0 = [0.004, 0.0, 0.001, 0.0]
+    a, b = mpc(), mpc()
+    za = a.solve(x0, om)
+    b.solve(x0, om)  # builds it; then without the shortcut
+    b.Pinv = None
+    zb = b.solve(x0, om)
+    assert a.unconstrained == b.unconstrained == 1 and b.iterations[-1] > 0  # the second by OSQP
+    np.testing.assert_allclose(za, zb, atol=1e-6 * np.abs(zb).max())
+    far = a.solve([-0.6, 0.0, 0.0, 0.0], om)  # 0.6 m to go: the acceleration bound binds
+    assert a.unconstrained == 1 and np.abs(far).max() == pytest.approx(0.3, rel=1e-3)
+    h = HoistMPC(step=0.2, horizon=20, weights=WZ, v_max=0.06, a_max=0.2, range_=(0.0, 3.0))
+    h.solve([0.001, 0.0], _plan(20))
+    assert h.unconstrained == 1

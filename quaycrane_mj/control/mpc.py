@@ -64,6 +64,30 @@ def _masked_csc(dense: np.ndarray, mask: np.ndarray):
     return sparse.csc_matrix((dense.T[mask.T], rows, indptr), shape=dense.shape)
 
 
+def unconstrained_optimum(qp, q, lo, hi):
+    """The QP's answer where no constraint binds: ``z = -P^-1 q`` (the slack, the last variable of the trolley's
+    QP, at 0: its cost has no linear term) when ``lo <= A z <= hi`` holds, else None (then OSQP solves it).
+
+    A convex QP's unconstrained minimiser that is feasible is its optimum (the KKT conditions hold with zero
+    multipliers), exactly, where OSQP would return it to its tolerance; ``qp.Pinv`` (``P``'s inverse over the
+    accelerations) is made with the matrices. Counted in ``qp.unconstrained``; the warm start becomes this
+    solution with zero multipliers (its own duals)."""
+    Pinv = qp.__dict__.get("Pinv")
+    if Pinv is None or qp._solver is None:
+        return None
+    n = Pinv.shape[0]
+    z = np.zeros(qp.Aq.shape[1])
+    z[:n] = -(Pinv @ q[:n])
+    r = qp.Aq @ z
+    if not (np.all(r >= lo) and np.all(r <= hi)):
+        return None
+    qp.unconstrained = qp.__dict__.get("unconstrained", 0) + 1
+    qp.status["solved"] = qp.status.get("solved", 0) + 1
+    qp.iterations.append(0)
+    qp._warm = (z.copy(), np.zeros(qp.Aq.shape[0]))
+    return z
+
+
 class TrolleyMPC:
     """The MPC's arithmetic, independent of the engine.
 
@@ -179,6 +203,7 @@ class TrolleyMPC:
         self._kinds = {kind: (np.array([i for i, t in enumerate(tags) if t[0] == kind], int),
                               np.array([t[1] for t in tags if t[0] == kind], int)) for kind in "avysfA"}
         self.H, self.F = H, F
+        self.Pinv = np.linalg.inv(H[:N, :N])  # the accelerations' block (the slack's is apart: H[N, :N] = 0)
         self.Sx, self.Su = Sx, Su
 
     def _ensure(self, omegas):
@@ -241,20 +266,22 @@ class TrolleyMPC:
             hi[self._kinds["A"][0]] += sN
         if around is not None:
             self._shift(lo, hi, around, target)
-        self._solver.update(q=q, l=lo, u=hi)
-        self._solver.update_settings(rho=self.rho_admm)  # rho adapts within a solve only: each solve a function of its data
-        if self._warm is not None:
-            self._solver.warm_start(x=self._warm[0], y=self._warm[1])
-        res = self._solver.solve(raise_error=False)
-        status = str(res.info.status)
-        self.status[status] = self.status.get(status, 0) + 1
-        self.iterations.append(int(res.info.iter))
-        z = res.x
-        if z is None or not np.all(np.isfinite(z)):  # unsolved: hold the speed (no acceleration)
-            z = np.zeros(self.N + 1)
-            self._warm = None
-        else:
-            self._warm = (np.array(z), np.array(res.y))
+        z = unconstrained_optimum(self, q, lo, hi)
+        if z is None:
+            self._solver.update(q=q, l=lo, u=hi)
+            self._solver.update_settings(rho=self.rho_admm)  # rho adapts within a solve only: a function of its data
+            if self._warm is not None:
+                self._solver.warm_start(x=self._warm[0], y=self._warm[1])
+            res = self._solver.solve(raise_error=False)
+            status = str(res.info.status)
+            self.status[status] = self.status.get(status, 0) + 1
+            self.iterations.append(int(res.info.iter))
+            z = res.x
+            if z is None or not np.all(np.isfinite(z)):  # unsolved: hold the speed (no acceleration)
+                z = np.zeros(self.N + 1)
+                self._warm = None
+            else:
+                self._warm = (np.array(z), np.array(res.y))
         self.times.append(_time.perf_counter() - w0)
         self.slack = float(z[-1])
         return np.clip(z[:-1], -self.a_max, self.a_max)
@@ -287,11 +314,12 @@ class TrolleyMPC:
         return {"solver": "osqp", "solves": len(self.times), "solve_seconds_median": float(np.median(t)),
                 "solve_seconds_p99": float(np.percentile(t, 99)), "solve_seconds_max": float(np.max(t)),
                 "iterations_mean": float(np.mean(self.iterations)) if self.iterations else None,
-                "status": dict(self.status), "rebuilds": self.builds, "rebuild_seconds": self.build_seconds}
+                "status": dict(self.status), "unconstrained": self.__dict__.get("unconstrained", 0),
+                "rebuilds": self.builds, "rebuild_seconds": self.build_seconds}
 
     def reset_stats(self) -> None:
         self.times, self.iterations, self.status = [], [], {}
-        self.builds, self.build_seconds = 0, 0.0
+        self.builds, self.build_seconds, self.unconstrained = 0, 0.0, 0
 
 
 class SwayFilter:

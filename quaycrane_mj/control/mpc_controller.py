@@ -337,5 +337,6 @@ class MPCController:
             out["mpc_hoist"] = {"solver": "osqp", "solves": len(self.hoist.times),
                                 "solve_seconds_median": float(np.median(t)),
                                 "solve_seconds_p99": float(np.percentile(t, 99)), "status": dict(self.hoist.status),
+                                "unconstrained": self.hoist.unconstrained,
                                 "accel_bounds": [self.hoist.b_lo, self.hoist.b_hi]}
         return out

@@ -28,7 +28,7 @@ import time as _time
 
 import numpy as np
 
-from .mpc import _masked_csc, require_osqp
+from .mpc import _masked_csc, require_osqp, unconstrained_optimum
 
 
 #: OSQP's ADMM step at the start of every solve (its default): a solve is then a function of its data alone, and
@@ -87,6 +87,7 @@ class HoistMPC:
             H += Su[k].T @ Qk @ Su[k]
             F += Su[k].T @ Qk @ Sx[k]
         self.H, self.F, self.Sx, self.Su = 2 * H, 2 * F, Sx, Su
+        self.Pinv = np.linalg.inv(self.H)
         I = np.eye(N)
         self.Aq = np.vstack([I, Su[1:, 1, :], Su[1:, 0, :]])  # rows: b_k, w_1..N, z_1..N
         self.Cx = np.vstack([np.zeros((N, 2)), Sx[1:, 1, :], Sx[1:, 0, :]])
@@ -94,6 +95,7 @@ class HoistMPC:
         self.times: list[float] = []
         self.iterations: list[int] = []
         self.status: dict[str, int] = {}
+        self.unconstrained = 0
 
     def _setup(self):
         osqp = require_osqp()
@@ -128,19 +130,22 @@ class HoistMPC:
         hi = np.concatenate([self.b_hi - np.asarray(plan["b_hi"], float), self.v_max - plan["w"],
                              self.range[1] - plan["z"]]) - off
         np.minimum(lo, hi, out=lo)  # a plan exactly at a limit: the deviation 0 stays feasible
-        self._solver.update(q=self.F @ d0, l=np.where(np.isfinite(lo), lo, -inf), u=np.where(np.isfinite(hi), hi, inf))
-        self._solver.update_settings(rho=RHO)  # rho adapts within a solve only: each solve a function of its data
-        if self._warm is not None:
-            self._solver.warm_start(x=self._warm[0], y=self._warm[1])
-        res = self._solver.solve(raise_error=False)
-        status = str(res.info.status)
-        self.status[status] = self.status.get(status, 0) + 1
-        self.iterations.append(int(res.info.iter))
-        z = res.x
-        if z is None or not np.all(np.isfinite(z)):
-            z, self._warm = np.zeros(N), None
-        else:
-            self._warm = (np.array(z), np.array(res.y))
+        q = self.F @ d0
+        z = unconstrained_optimum(self, q, lo, hi)
+        if z is None:
+            self._solver.update(q=q, l=np.where(np.isfinite(lo), lo, -inf), u=np.where(np.isfinite(hi), hi, inf))
+            self._solver.update_settings(rho=RHO)  # rho adapts within a solve only: each solve a function of its data
+            if self._warm is not None:
+                self._solver.warm_start(x=self._warm[0], y=self._warm[1])
+            res = self._solver.solve(raise_error=False)
+            status = str(res.info.status)
+            self.status[status] = self.status.get(status, 0) + 1
+            self.iterations.append(int(res.info.iter))
+            z = res.x
+            if z is None or not np.all(np.isfinite(z)):
+                z, self._warm = np.zeros(N), None
+            else:
+                self._warm = (np.array(z), np.array(res.y))
         self.times.append(_time.perf_counter() - t0)
         return z
 
@@ -149,4 +154,4 @@ class HoistMPC:
         return np.einsum("kij,j->ki", self.Sx, np.asarray(d0, float)) + np.einsum("kij,j->ki", self.Su, b)
 
     def reset_stats(self) -> None:
-        self.times, self.iterations, self.status = [], [], {}
+        self.times, self.iterations, self.status, self.unconstrained = [], [], {}, 0
