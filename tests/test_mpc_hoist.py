@@ -229,3 +229,32 @@ def test_unconstrained_optimum_is_osqps_answer_and_osqp_takes_over_when_a_bound_
     h = HoistMPC(step=0.2, horizon=20, weights=WZ, v_max=0.06, a_max=0.2, range_=(0.0, 3.0))
     h.solve([0.001, 0.0], _plan(20))
     assert h.unconstrained == 1
+
+
+def test_power_limits_narrow_the_accelerations_at_speed():
+    """|F v| <= P_max at the plan's speed: the hoist lifting at 0.06 m/s with P = m_z 0.06 (g + 0.1) may
+    accelerate 0.1 m/s^2 more at most (0.2 without the power limit); the trolley at 0.15 m/s with
+    P / m_t = 0.15 x 0.05 keeps |a - (m_L/m_t) omega^2 s| within 0.05 m/s^2."""
+    from quaycrane_mj.control.feedback import Weights
+    from quaycrane_mj.control.mpc import TrolleyMPC
+
+    m_z, g, n = 3.0, 9.81, 20
+    plan = {**_plan(n, 1.2, 0.06), "w0": 0.06}
+    free = HoistMPC(step=0.2, horizon=n, weights=WZ, v_max=0.5, a_max=0.2, range_=(0.0, 3.0))
+    capped = HoistMPC(step=0.2, horizon=n, weights=WZ, v_max=0.5, a_max=0.2, range_=(0.0, 3.0),
+                      power=(m_z * 0.06 * (g + 0.1), m_z))
+    d0 = [-0.05, 0.0]  # 5 cm below the plan: it wants to climb
+    assert free.solve(d0, plan)[0] == pytest.approx(0.2, rel=1e-3)
+    assert capped.solve(d0, plan)[0] == pytest.approx(0.1, rel=1e-3)
+    assert capped.bounds_at(0.0) == (-0.2, 0.2)  # at rest the power does not bind
+
+    om, c, N = 2 * np.pi * 0.485, 0.11, 20
+    mpc = TrolleyMPC(step=0.2, horizon=N, weights=Weights(0.02, 0.05, 0.005, 0.3), v_max=0.5, a_max=0.3,
+                     s_max=1.0, s_arrival=1.0, rail=(-10.0, 10.0), force=(10.0, c), power=0.15 * 0.05)
+    tplan = {"y": 0.15 * 0.2 * np.arange(1, N + 1), "v": np.full(N, 0.15), "s": np.zeros(N), "a_lo": np.zeros(N),
+             "a_hi": np.zeros(N), "a_mean": np.zeros(N), "s0": np.zeros(N), "v0": 0.15}
+    a = mpc.solve([-0.05, 0.0, 0.0, 0.0], [om] * N, around=tplan)  # 5 cm behind the plan
+    x = mpc.predicted([-0.05, 0.0, 0.0, 0.0], a)
+    force = a - c * om ** 2 * x[:N, 2]
+    assert np.abs(force).max() <= 0.05 * (1 + 1e-3)
+    assert np.abs(force).max() >= 0.05 * 0.99  # it binds

@@ -104,17 +104,21 @@ class TrolleyMPC:
             (4 % at h = 0.2 s on the scaled crane, ``tests/test_mpc.py``).
         slack_weight: ``rho`` of the slack (1/m^2); ``rho1 = sqrt(rho)`` its linear weight.
         eps: OSQP's absolute and relative tolerance.
+        force: None or ``(F_max / m_t, m_L / m_t)``: the drive force ``m_t a - m_L omega^2 s`` within ``F_max``.
+        power: None or ``P_max / m_t`` (W/kg, with ``force``): the force within ``P_max / |v|`` too, ``v`` the
+            plan's largest speed over each step (:meth:`solve`'s ``around``: ``v`` and ``v0``).
     """
 
     def __init__(self, *, step: float, horizon: int, weights: Weights, v_max: float, a_max: float,
                  s_max: float, s_arrival: float, rail: tuple[float, float], slack_weight: float = 1e8,
-                 eps: float = 1e-5, rho_admm: float = 0.1, sway_margin: float = 0.1, force=None):
+                 eps: float = 1e-5, rho_admm: float = 0.1, sway_margin: float = 0.1, force=None, power=None):
         self.h, self.N, self.w = float(step), int(horizon), weights
         self.v_max, self.a_max, self.s_arr = float(v_max), float(a_max), float(s_arrival)
         self.s_max = float(s_max) * (1.0 - float(sway_margin))
         self.rail = (float(rail[0]), float(rail[1]))
         self.rho, self.eps, self.rho_admm = float(slack_weight), float(eps), float(rho_admm)
         self.force = None if force is None else (float(force[0]), float(force[1]))  # (F_max / m_t, m_l / m_t)
+        self.power = None if power is None or force is None else float(power)  # P_max / m_t (W/kg)
         self._warm = None
         self._omegas = None
         self._solver = None
@@ -303,6 +307,12 @@ class TrolleyMPC:
             a_m = np.asarray(plan["a_mean"], float)[k] if "a_mean" in plan else None
             lo[idx] -= (a_lo[k] if a_m is None else a_m) - w2s
             hi[idx] -= (a_hi[k] if a_m is None else a_m) - w2s
+            if self.power is not None and "v0" in plan:  # |F v| <= P at the plan's largest speed over each step
+                vk = np.concatenate([[float(plan["v0"])], np.asarray(plan["v"], float)])
+                vmax = np.maximum(np.abs(vk[k]), np.abs(vk[k + 1]))
+                cut = self.force[0] - np.minimum(self.force[0], self.power / np.maximum(vmax, 1e-9))
+                lo[idx] += cut
+                hi[idx] -= cut
         np.minimum(lo, hi, out=lo)  # a plan exactly at a limit: the deviation 0 stays feasible
 
     def predicted(self, x0, a) -> np.ndarray:

@@ -6,11 +6,18 @@ Keys (SI units):
 * ``horizon`` (s, default 8): the prediction horizon; ``params.step`` (s, default 0.2) its step, so
   ``N = horizon / step`` inputs (a whole traverse of the scaled crane fits in 8 s: the arrival constraint
   then bounds the sway the trolley stops with);
-* ``constraints``: ``speed`` (m/s, default: the trolley motor's limit), ``accel`` (m/s^2, default 0.3), ``sway`` (m, default 0.05: the bound during the move),
-  ``arrival_sway`` (m, default 0.001: the sway amplitude at the horizon's end), ``rail`` (true: the
-  travel joint's range; or ``[lo, hi]`` in m);
-* ``weights``: Bryson's ``position`` (m), ``speed`` (m/s), ``sway`` (m), ``accel`` (m/s^2);
-* ``params``: ``step``, ``sway_sensor`` (default ``spreader_pos``), ``meas_sigma`` (m, default the sensor's
+* ``constraints``: ``speed`` (m/s, default: the trolley motor's limit), ``accel`` (m/s^2, default 0.3),
+  ``sway`` (m, default 0.05: the bound during the move), ``arrival_sway`` (m, default 0.001: the sway
+  amplitude at the horizon's end), ``rail`` (true: the travel joint's range; or ``[lo, hi]`` in m),
+  ``force`` (the trolley drive's force ``m_t a - m_L omega^2 s``: true, the default, the MJCF's torque limit,
+  adhesion and power limit, :mod:`quaycrane_mj.control.traction`; a number in N; false: none); the hoist's
+  ``hoist_speed`` (m/s, default the hoist motors' limit), ``hoist_accel`` (m/s^2, default 0.2),
+  ``hoist_range`` (true: the drive's hoist range; or ``[lo, hi]``, spreader height in m) and ``hoist_force``
+  (the pull ``m_L g + m_z b``: true, the MJCF's torque and power limits; a number in N; false: none);
+* ``weights``: Bryson's ``position`` (m), ``speed`` (m/s), ``sway`` (m), ``accel`` (m/s^2), and the hoist's
+  ``hoist_position`` (m, 0.005), ``hoist_speed`` (m/s, 0.05), ``hoist_accel`` (m/s^2, 0.2);
+* ``params``: ``axes`` (default ``[trolley, hoist]``; ``[trolley]`` leaves the hoist to its planned
+  commands), ``step``, ``sway_sensor`` (default ``spreader_pos``), ``meas_sigma`` (m, default the sensor's
   MJCF noise), ``process_accel`` (m/s^2, 0.05), ``frequency_scale`` (the design model's sway frequency over
   the model's own: robustness studies), ``eps`` (OSQP tolerance, 1e-4), ``speed_state`` (``command``: the
   model's speed is the last speed command, the drive a stiff speed source; ``encoder``: the trolley's speed
@@ -121,17 +128,26 @@ class MPCController:
         if self.speed_state not in ("command", "encoder"):
             raise ControllerError(f"controller.params.speed_state = {self.speed_state!r}: command or encoder")
         tr = setup.traction
-        f_t = _force("force", cons.get("force", True), tr.trolley_force if tr is not None else math.inf)
+        f_t, self.power = self._trolley_force(cons.get("force", True), tr)
         self.force = None if f_t is None else (f_t, tr.trolley_mass, tr.hanging_mass)
         self.mpc = TrolleyMPC(step=step, horizon=n, weights=w, v_max=self.v_max, a_max=self.a_max, s_max=s_max,
                               s_arrival=s_arr, rail=rail, eps=float(p["eps"]),
-                              force=None if f_t is None else (f_t / tr.trolley_mass, tr.hanging_mass / tr.trolley_mass))
+                              force=None if f_t is None else (f_t / tr.trolley_mass, tr.hanging_mass / tr.trolley_mass),
+                              power=None if self.power is None else self.power / tr.trolley_mass)
         self.hoist = self._hoist_mpc(cons, wts, step, n, float(p["eps"])) if "hoist" in self.axes else None
         self.filter = SwayFilter(self.rate, float(sigma), float(p["process_accel"]))
         self._om_cache: dict[float, float] = {}
         if setup.height_reference is not None and setup.trolley_reference is not None:
             self._tables()  # the plan's tables once, with the run's preparation (not in its first call)
         self.reset()
+
+    @staticmethod
+    def _trolley_force(value, tr):
+        """``(F_max N or None, P_max W or None)``: ``force: true`` takes the MJCF's torque limit (and adhesion)
+        and power limit, a number in N that force alone, false neither."""
+        if value is True and tr is not None and math.isfinite(tr.trolley_power):
+            return (tr.trolley_force if math.isfinite(tr.trolley_force) else 1e12), tr.trolley_power
+        return _force("force", value, tr.trolley_force if tr is not None else math.inf), None
 
     @staticmethod
     def _axes(value) -> tuple[str, ...]:
@@ -156,11 +172,13 @@ class MPCController:
         self.b_max = _positive("constraints.hoist_accel", cons.get("hoist_accel", 0.2))
         rng = _range("hoist_range", cons.get("hoist_range", True), drive.hoist)
         f_z = _force("hoist_force", cons.get("hoist_force", True), tr.hoist_force if tr is not None else math.inf)
-        self.hoist_force = None if f_z is None else (f_z, tr.hoist_mass)
+        self.hoist_force = None if f_z is None else (f_z, tr.hoist_mass, tr.hanging_mass)
+        p_z = tr.hoist_power if cons.get("hoist_force", True) is True and tr is not None else math.inf
+        self.hoist_power = (p_z, tr.hoist_mass, tr.hanging_mass) if math.isfinite(p_z) else None
         wz = tuple(_positive(f"weights.{k}", wts.get(k, d)) for k, d in HOIST_WEIGHTS.items())
         try:
             return HoistMPC(step=step, horizon=n, weights=wz, v_max=self.w_max, a_max=self.b_max, range_=rng,
-                            force=self.hoist_force, eps=eps)
+                            force=self.hoist_force, eps=eps, power=self.hoist_power)
         except ValueError as e:
             raise ControllerError(f"controller.constraints.hoist_force = {f_z!r}: {e}") from None
 
@@ -244,11 +262,11 @@ class MPCController:
         acc = P["acc"][win]
         out = {"y": P["yv"][knots, 0], "v": P["yv"][knots, 1], "s": P["sway"][knots, 0],
                "a_lo": acc[:, :, 0].min(axis=1), "a_hi": acc[:, :, 1].max(axis=1), "a_mean": acc[:, :, 2].mean(axis=1),
-               "s0": P["sway"][starts, 0]}
+               "s0": P["sway"][starts, 0], "v0": P["yv"][min(i, len(P["yv"]) - 1), 1]}
         if "zw" in P:
             b = P["b"][win]
             out["hoist"] = {"z": P["zw"][knots, 0], "w": P["zw"][knots, 1], "b_lo": b[:, :, 0].min(axis=1),
-                            "b_hi": b[:, :, 1].max(axis=1)}
+                            "b_hi": b[:, :, 1].max(axis=1), "w0": P["zw"][min(i, last), 1]}
         i = min(i, last)
         return out, np.array([P["yv"][i, 0], P["yv"][i, 1], *P["sway"][i]])
 
@@ -288,6 +306,8 @@ class MPCController:
         lo, hi = -self.a_max, self.a_max
         if self.force is not None:  # the drive's force on the model at this tick, m_t a - m_L omega^2 s, within F
             f, m_t, m_l = self.force
+            if self.power is not None:  # at this tick's largest speed
+                f = min(f, self.power / max(abs(self.v_cmd) + self.a_max / self.rate, 1e-9))
             lo, hi = max(lo, (-f + m_l * om_now ** 2 * s) / m_t), min(hi, (f + m_l * om_now ** 2 * s) / m_t)
             lo = min(lo, hi)
         step = float(np.clip(v_plan_next - x_plan[1] + da / self.rate, lo / self.rate, hi / self.rate))
@@ -318,8 +338,8 @@ class MPCController:
         mid = 0.5 * (dz[:-1] + dz[1:])
         w_next = zw[min(i + 1, last), 1]
         # the tick's change within the acceleration bounds (the force-narrowed ones: hoist_force)
-        step = float(np.clip(w_next - wp + float(b[0]) / self.rate, self.hoist.b_lo / self.rate,
-                             self.hoist.b_hi / self.rate))
+        b_lo, b_hi = self.hoist.bounds_at(abs(self.w_cmd) + self.b_max / self.rate)
+        step = float(np.clip(w_next - wp + float(b[0]) / self.rate, b_lo / self.rate, b_hi / self.rate))
         w_old, self.w_cmd = self.w_cmd, float(np.clip(self.w_cmd + step, -self.w_max, self.w_max))
         r = self.setup.drive.hoist_ratio
         out = {m: w_old / r for m in HOIST_MOTORS}  # ramped to the next tick's speed (first-order hold)

@@ -12,7 +12,7 @@ At each call, over ``N`` steps::
 
     min  sum_{k=1}^{N-1} d_k' Q d_k + d_N' P d_N + sum_{k=0}^{N-1} r b_k^2
     s.t. |w_plan,k + w_k| <= w_max,  z_lo + m <= z_plan,k + z_k <= z_hi - m             (k = 1 .. N)
-         b_lo <= b_plan + b_k <= b_hi  (b_hi = min(b_max, F_max / m_z - g), b_lo = max(-b_max, -F_max / m_z - g))
+         b_lo <= b_plan + b_k <= b_hi  (the pull m_L g + m_z b within F_max, and within P_max / |w| at speed)
 
 (``m = b_max h^2 / 8``: a held acceleration's parabola rises at most that over its chord, so the height stays
 in the range between the knots too), with Bryson weights ``Q = diag(1 / position^2, 1 / speed^2)``,
@@ -36,6 +36,11 @@ from .mpc import _masked_csc, require_osqp, unconstrained_optimum
 RHO = 0.1
 
 
+def _masses(limit) -> tuple[float, float, float]:
+    """``(limit, m_z, m_L)`` of a 2- or 3-tuple (m_L defaults to m_z: a hoist without reflected inertia)."""
+    return float(limit[0]), float(limit[1]), float(limit[2] if len(limit) > 2 else limit[1])
+
+
 def double_integrator(h: float) -> tuple[np.ndarray, np.ndarray]:
     return np.array([[1.0, h], [0.0, 1.0]]), np.array([[0.5 * h * h], [h]])
 
@@ -48,13 +53,16 @@ class HoistMPC:
         weights: Bryson ``(position m, speed m/s, accel m/s^2)``.
         v_max, a_max: Lift speed (m/s) and acceleration (m/s^2) limits.
         range_: (lo, hi) spreader height range (m).
-        force: None, or ``(F_max N, m_z kg)``: the rope pull the drives can give and the effective hoist mass
-            (:mod:`quaycrane_mj.control.traction`); narrows the acceleration to ``F_max / m_z - g`` up.
+        force: None, or ``(F_max N, m_z kg[, m_L kg])``: the rope pull the drives can give, the effective hoist
+            mass (the hanging mass and the drums and rotors reflected) and the hanging mass (default m_z)
+            (:mod:`quaycrane_mj.control.traction`): the pull ``m_L g + m_z b`` within ``F_max``.
+        power: None, or ``(P_max W, m_z kg[, m_L kg])``: ``|(m_L g + m_z b) w| <= P_max`` at the plan's largest
+            lift speed over each step (``plan["w0"]`` and ``plan["w"]``).
         eps: OSQP's tolerance.
     """
 
     def __init__(self, *, step: float, horizon: int, weights: tuple[float, float, float], v_max: float, a_max: float,
-                 range_: tuple[float, float], force=None, eps: float = 1e-5, g: float = 9.81):
+                 range_: tuple[float, float], force=None, eps: float = 1e-5, g: float = 9.81, power=None):
         from scipy.linalg import solve_discrete_are
 
         self.h, self.N = float(step), int(horizon)
@@ -66,11 +74,13 @@ class HoistMPC:
         self.v_max = float(v_max)
         b_hi, b_lo = float(a_max), -float(a_max)
         if force is not None and math.isfinite(force[0]):
-            b_hi, b_lo = min(b_hi, force[0] / force[1] - g), max(b_lo, -force[0] / force[1] - g)
+            F, m_z, m_l = _masses(force)
+            b_hi, b_lo = min(b_hi, (F - m_l * g) / m_z), max(b_lo, (-F - m_l * g) / m_z)
         if b_hi <= 0:
-            raise ValueError(f"the hoist drives' force {force[0]:.4g} N cannot lift {force[1]:.4g} kg (effective) "
+            raise ValueError(f"the hoist drives' force {force[0]:.4g} N cannot lift {_masses(force)[2]:.4g} kg "
                              f"against gravity")
-        self.b_lo, self.b_hi, self.eps = b_lo, b_hi, float(eps)
+        self.b_lo, self.b_hi, self.eps, self.g = b_lo, b_hi, float(eps), float(g)
+        self.power = None if power is None else tuple(float(x) for x in power)
         N = self.N
         A, B = double_integrator(self.h)
         Q = np.diag([1 / weights[0] ** 2, 1 / weights[1] ** 2])
@@ -96,6 +106,17 @@ class HoistMPC:
         self.iterations: list[int] = []
         self.status: dict[str, int] = {}
         self.unconstrained = 0
+
+    def bounds_at(self, w):
+        """The acceleration bounds (m/s^2) at lift speed(s) ``w`` (m/s): the force's, and the power's at ``|w|``."""
+        w = np.abs(np.asarray(w, float))
+        lo, hi = np.full(w.shape, self.b_lo), np.full(w.shape, self.b_hi)
+        if self.power is not None:
+            P, m_z, m_l = _masses(self.power)
+            cap = P / np.maximum(w, 1e-9)  # the pull the power allows at that speed (N)
+            hi, lo = np.minimum(hi, (cap - m_l * self.g) / m_z), np.maximum(lo, (-cap - m_l * self.g) / m_z)
+            lo = np.minimum(lo, hi)
+        return (float(lo), float(hi)) if lo.ndim == 0 else (lo, hi)
 
     def _setup(self):
         osqp = require_osqp()
@@ -125,9 +146,11 @@ class HoistMPC:
         d0 = np.asarray(d0, float)
         N, inf = self.N, np.inf
         off = self.Cx @ d0
-        lo = np.concatenate([self.b_lo - np.asarray(plan["b_lo"], float), -self.v_max - plan["w"],
+        wk = np.concatenate([[float(plan.get("w0", 0.0))], np.asarray(plan["w"], float)])
+        b_lo, b_hi = self.bounds_at(np.maximum(np.abs(wk[:-1]), np.abs(wk[1:])))
+        lo = np.concatenate([b_lo - np.asarray(plan["b_lo"], float), -self.v_max - plan["w"],
                              self.range[0] - plan["z"]]) - off
-        hi = np.concatenate([self.b_hi - np.asarray(plan["b_hi"], float), self.v_max - plan["w"],
+        hi = np.concatenate([b_hi - np.asarray(plan["b_hi"], float), self.v_max - plan["w"],
                              self.range[1] - plan["z"]]) - off
         np.minimum(lo, hi, out=lo)  # a plan exactly at a limit: the deviation 0 stays feasible
         q = self.F @ d0

@@ -8,14 +8,17 @@ with the masses they move (the MPC's ``force`` and ``hoist_force`` constraints, 
   the travel's effective mass: the kinetic energy's ``u' M u`` for a unit trolley speed, ``u`` the joint
   speeds the motor's belts turn with it (``dq_j / dy``: the trolley and everything mounted on it, every
   rotor and pulley, reflected; ``M`` the joint-space inertia).
+* **Power.** The drives' power limits ``P_max`` bound the force at speed: ``|F v| <= P`` (the MPC takes ``v``
+  from the plan over each step: the constraint stays linear; the time-optimal planner leaves it out, its speed
+  a decision: give ``max_force <= P / speed`` there).
 * **Hoist.** Both hoist motors' torque limits give the rope pull on the spreader ``F = sum L / |dz/dq|``
   (power balance at the drives' ratio, the falls read from the reeving); the mass it lifts is the hanging
   mass (spreader and container) plus the drums and rotors reflected the same way (the two hoist chains are
   separate: their masses add).
 
 The force the MPC bounds is the small-oscillation model's: ``m_t a - m_L omega^2 s`` at the trolley (the
-rope's horizontal pull ``m_L g s / L``) and ``m_z (g + b)`` at the hoist (``m_z`` the effective hoist mass, the
-rotors' share taken as accelerating with the load; their steady weight share is zero). Friction, belt
+rope's horizontal pull ``m_L g s / L``) and ``m_L g + m_z b`` at the hoist (``m_z`` the effective hoist mass:
+the rotors' reflected inertia accelerates with the load, only the hanging mass weighs). Friction, belt
 stretch and the drives' slip are left out: the limit is a bound on the model, kept by the controller with
 the drive's own clamp behind it (docs/explanation/drive-limits.md).
 """
@@ -44,6 +47,8 @@ class Traction:
     hoist_force: float
     hoist_mass: float
     sources: tuple[str, ...]
+    trolley_power: float = math.inf  # W: the trolley drive's power limit (P_max of drive_limits), at the travel
+    hoist_power: float = math.inf  # W: the hoist drives' together
 
 
 def _adhesion(m: mujoco.MjModel) -> tuple[float, str] | None:
@@ -67,7 +72,7 @@ def traction(m: mujoco.MjModel, drive: Drive, spreader_height: float | None = No
         d.qpos[int(m.jnt_qposadr[m.body_jntadr[m.body("spreader").id]]) + 2] = spreader_height
     mujoco.mj_forward(m, d)
     M = _full(m, d)
-    tlim, _, _ = motor_limits(m)
+    tlim, plim, _ = motor_limits(m)
     sources = []
 
     def reflected(motor: str, per_load: float) -> float:
@@ -97,7 +102,13 @@ def traction(m: mujoco.MjModel, drive: Drive, spreader_height: float | None = No
     if math.isfinite(f_z):
         sources.append(f"hoist force {f_z:.4g} N: drive_limits of {' + '.join(HOIST_MOTORS)} "
                        f"{' + '.join(f'{x:.4g}' for x in h_lim)} N m / {abs(drive.hoist_ratio):.4g} m/rad")
-    return Traction(trolley_force=f_t, trolley_mass=m_t, hanging_mass=hanging, hoist_force=f_z, hoist_mass=m_z,
+    p_t = float(plim[MOTORS.index(TROLLEY_MOTOR)])
+    p_z = sum(float(plim[MOTORS.index(mot)]) for mot in HOIST_MOTORS)
+    for what, p in (("trolley", p_t), ("hoist", p_z)):
+        if math.isfinite(p):
+            sources.append(f"{what} power {p:.4g} W: drive_limits P_max")
+    return Traction(trolley_power=p_t, hoist_power=p_z,
+                    trolley_force=f_t, trolley_mass=m_t, hanging_mass=hanging, hoist_force=f_z, hoist_mass=m_z,
                     sources=tuple(sources))
 
 
