@@ -53,7 +53,7 @@ def bryson_q(w: Weights, omega: float) -> np.ndarray:
     return np.diag([1 / w.position ** 2, 1 / w.speed ** 2, 1 / w.sway ** 2, 1 / (w.sway * omega) ** 2])
 
 
-def _masked_csc(dense: np.ndarray, mask: np.ndarray):
+def masked_csc(dense: np.ndarray, mask: np.ndarray):
     """A CSC matrix with the structure ``mask`` (kept whatever the values: OSQP updates need a fixed
     pattern), its data in OSQP's column-major order."""
     from scipy import sparse
@@ -85,6 +85,27 @@ def unconstrained_optimum(qp, q, lo, hi):
     qp.status["solved"] = qp.status.get("solved", 0) + 1
     qp.iterations.append(0)
     qp._warm = (z.copy(), np.zeros(qp.Aq.shape[0]))
+    return z
+
+
+def osqp_answer(qp, q, lo, hi, rho: float) -> np.ndarray:
+    """OSQP's answer to ``qp`` (its solver set up) with these data, warm-started from ``qp._warm`` and from
+    ``rho`` (rho adapts within a solve only: each solve a function of its data, so a run restored from a
+    snapshot repeats the batch bit for bit); zeros where it has none (the MPC then holds its speeds)."""
+    s = qp._solver
+    s.update(q=q, l=lo, u=hi)
+    s.update_settings(rho=rho)
+    if qp._warm is not None:
+        s.warm_start(x=qp._warm[0], y=qp._warm[1])
+    res = s.solve(raise_error=False)
+    status = str(res.info.status)
+    qp.status[status] = qp.status.get(status, 0) + 1
+    qp.iterations.append(int(res.info.iter))
+    z = res.x
+    if z is None or not np.all(np.isfinite(z)):
+        qp._warm = None
+        return np.zeros(qp.Aq.shape[1])
+    qp._warm = (np.array(z), np.array(res.y))
     return z
 
 
@@ -220,8 +241,8 @@ class TrolleyMPC:
         self._build(omegas)
         osqp = require_osqp()
         self._solver = osqp.OSQP()
-        self._solver.setup(P=_masked_csc(self.H, np.triu(np.ones(self.H.shape, bool))), q=np.zeros(self.N + 1),
-                           A=_masked_csc(self.Aq, self.Aq != 0), l=self.lo0, u=self.hi0, eps_abs=self.eps,
+        self._solver.setup(P=masked_csc(self.H, np.triu(np.ones(self.H.shape, bool))), q=np.zeros(self.N + 1),
+                           A=masked_csc(self.Aq, self.Aq != 0), l=self.lo0, u=self.hi0, eps_abs=self.eps,
                            eps_rel=self.eps, polishing=False, verbose=False, warm_starting=True, adaptive_rho=True,
                            rho=self.rho_admm, max_iter=4000)
         self._omegas = omegas
@@ -272,20 +293,7 @@ class TrolleyMPC:
             self._shift(lo, hi, around, target)
         z = unconstrained_optimum(self, q, lo, hi)
         if z is None:
-            self._solver.update(q=q, l=lo, u=hi)
-            self._solver.update_settings(rho=self.rho_admm)  # rho adapts within a solve only: a function of its data
-            if self._warm is not None:
-                self._solver.warm_start(x=self._warm[0], y=self._warm[1])
-            res = self._solver.solve(raise_error=False)
-            status = str(res.info.status)
-            self.status[status] = self.status.get(status, 0) + 1
-            self.iterations.append(int(res.info.iter))
-            z = res.x
-            if z is None or not np.all(np.isfinite(z)):  # unsolved: hold the speed (no acceleration)
-                z = np.zeros(self.N + 1)
-                self._warm = None
-            else:
-                self._warm = (np.array(z), np.array(res.y))
+            z = osqp_answer(self, q, lo, hi, self.rho_admm)
         self.times.append(_time.perf_counter() - w0)
         self.slack = float(z[-1])
         return np.clip(z[:-1], -self.a_max, self.a_max)

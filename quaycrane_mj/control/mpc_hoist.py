@@ -28,7 +28,7 @@ import time as _time
 
 import numpy as np
 
-from .mpc import _masked_csc, require_osqp, unconstrained_optimum
+from .mpc import masked_csc, osqp_answer, require_osqp, unconstrained_optimum
 
 
 #: OSQP's ADMM step at the start of every solve (its default): a solve is then a function of its data alone, and
@@ -122,8 +122,8 @@ class HoistMPC:
         osqp = require_osqp()
         s = osqp.OSQP()
         n = self.Aq.shape[0]
-        s.setup(P=_masked_csc(self.H, np.triu(np.ones(self.H.shape, bool))), q=np.zeros(self.N),
-                A=_masked_csc(self.Aq, self.Aq != 0), l=np.full(n, -np.inf), u=np.full(n, np.inf), eps_abs=self.eps,
+        s.setup(P=masked_csc(self.H, np.triu(np.ones(self.H.shape, bool))), q=np.zeros(self.N),
+                A=masked_csc(self.Aq, self.Aq != 0), l=np.full(n, -np.inf), u=np.full(n, np.inf), eps_abs=self.eps,
                 eps_rel=self.eps, polishing=False, verbose=False, warm_starting=True, adaptive_rho=True,
                 adaptive_rho_interval=25, rho=RHO, max_iter=4000)
         self._solver = s
@@ -144,7 +144,7 @@ class HoistMPC:
             self._setup()
         t0 = _time.perf_counter()
         d0 = np.asarray(d0, float)
-        N, inf = self.N, np.inf
+        inf = np.inf
         off = self.Cx @ d0
         wk = np.concatenate([[float(plan.get("w0", 0.0))], np.asarray(plan["w"], float)])
         b_lo, b_hi = self.bounds_at(np.maximum(np.abs(wk[:-1]), np.abs(wk[1:])))
@@ -156,19 +156,7 @@ class HoistMPC:
         q = self.F @ d0
         z = unconstrained_optimum(self, q, lo, hi)
         if z is None:
-            self._solver.update(q=q, l=np.where(np.isfinite(lo), lo, -inf), u=np.where(np.isfinite(hi), hi, inf))
-            self._solver.update_settings(rho=RHO)  # rho adapts within a solve only: each solve a function of its data
-            if self._warm is not None:
-                self._solver.warm_start(x=self._warm[0], y=self._warm[1])
-            res = self._solver.solve(raise_error=False)
-            status = str(res.info.status)
-            self.status[status] = self.status.get(status, 0) + 1
-            self.iterations.append(int(res.info.iter))
-            z = res.x
-            if z is None or not np.all(np.isfinite(z)):
-                z, self._warm = np.zeros(N), None
-            else:
-                self._warm = (np.array(z), np.array(res.y))
+            z = osqp_answer(self, q, np.where(np.isfinite(lo), lo, -inf), np.where(np.isfinite(hi), hi, inf), RHO)
         self.times.append(_time.perf_counter() - t0)
         return z
 
