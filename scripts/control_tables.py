@@ -3,7 +3,7 @@
     python scripts/control_tables.py                  # both tables, that page updated in place
     python scripts/control_tables.py --only cycles    # or: --only robustness;  --no-write: print only
 
-* **cycles**: runs ``scripts/move_cycle*.yaml`` (whatever is shipped: unshaped, ZV, ZVD, feedback, MPC,
+* **cycles**: runs ``scripts/move_cycle*.yaml`` (whatever is shipped: unshaped, ZV, ZVD, feedback, MPC, overlapped,
   time-optimal; ``--match mpc`` only those whose name has ``mpc``) and
   tabulates, for the traverse, the residual sway (the amplitude of a damped sine fitted to spreader - trolley along Y over
   the 5 s after the trolley stops), when the sway is within +/-5 mm, the traverse's and the whole
