@@ -147,3 +147,16 @@ def test_max_force_true_takes_the_drive_and_bad_values_are_named(drive):
     with pytest.raises(MoveError, match=r"moves\[0\].max_force"):
         plan([Move("hoist", 1.2, 0.05, 0.2, profile="time_optimal", max_force=True)], drive, trolley_y=0.0,
              spreader_height=1.0, sway_frequency=sway_hz, traction=tr)
+
+
+def test_a_lowering_that_follows_the_traverse_stays_out_of_its_plan(drive):
+    """A hoist move listed after the traverse without its own start begins when the traverse ends: it cannot
+    run during it, and its timing moves with the traverse's length, so the planner leaves it out (with it in,
+    the passes flip between two lengths and never settle)."""
+    lift = Move("hoist", 1.3, 0.06, 0.2, start=0.5, name="lift")
+    traverse = Move("trolley", 0.6, 0.15, 0.3, name="traverse", profile="time_optimal", residual_sway=0.0005)
+    lower = Move("hoist", 1.0, 0.06, 0.2, name="lower")
+    full = plan([lift, traverse, lower], drive, trolley_y=0.0, spreader_height=1.0, sway_frequency=sway_hz)
+    alone = plan([lift, traverse], drive, trolley_y=0.0, spreader_height=1.0, sway_frequency=sway_hz)
+    np.testing.assert_array_equal(full.commands["motor_trolley"], alone.commands["motor_trolley"])
+    assert full.moves[2].start == full.moves[1].end

@@ -222,11 +222,11 @@ def plan(moves: Sequence[Move], drive: Drive, *, trolley_y: float, spreader_heig
                                    duration, key, traction, heights, tables)
         if not any(mv.profile == "time_optimal" and mv.axis == "trolley" for mv in moves) or not profiles:
             return out
-        now = [(t0, prof.tobytes()) for t0, prof, _ in profiles]
+        now = [(t0, prof.tobytes()) for t0, prof, *_ in profiles]
         if now == hoist_plan:
             return out
         hoist_plan = now
-        heights = (_height_function(spreader_height, profiles), _accel_function(profiles))
+        heights = _overlapping(moves, spreader_height, profiles)
     raise MoveError(key, "the time_optimal moves and the hoist moves' timings do not settle (each plan moves the "
                          "other's): give the hoist moves their own start")
 
@@ -236,7 +236,7 @@ def _accel_function(profiles):
 
     def accel(t: float) -> float:
         a = 0.0
-        for t0, prof, _ in profiles:
+        for t0, prof, *_ in profiles:
             tt, vv = prof[:, 0] + t0, prof[:, 1]
             i = int(np.searchsorted(tt, t, side="right")) - 1
             if 0 <= i < tt.size - 1 and tt[i + 1] > tt[i]:
@@ -246,12 +246,27 @@ def _accel_function(profiles):
     return accel
 
 
+def _overlapping(moves, z0: float, profiles) -> dict:
+    """Per time_optimal trolley move (its index), the height and lift acceleration functions of the hoist moves
+    that can run during it: those listed before it and those listed after it whose timing does not follow
+    from its end (a move with its own ``start`` between it and them, themselves included). The others start
+    after it has ended; their timing moves with its duration, so they stay out of its plan."""
+    out = {}
+    for i, mv in enumerate(moves):
+        if mv.axis != "trolley" or mv.profile != "time_optimal":
+            continue
+        free = {j for j in range(i + 1, len(moves)) if any(moves[k].start is not None for k in range(i + 1, j + 1))}
+        sel = [p for p in profiles if p[3] < i or p[3] in free]
+        out[i] = (_height_function(z0, sel), _accel_function(sel))
+    return out
+
+
 def _height_function(z0: float, profiles):
     """``t -> z``: the spreader's planned height from the hoist profiles ``(start, load-speed profile, _)``."""
 
     def height(t: float) -> float:
         h = float(z0)
-        for t0, prof, _ in profiles:
+        for t0, prof, *_ in profiles:
             h += float(integral(prof[:, 0] + t0, prof[:, 1], np.array([t]))[0])
         return h
 
@@ -270,12 +285,12 @@ def _plan_pass(moves, drive, trolley_y, spreader_height, shapers, sway_frequency
     axis_free = {a: 0.0 for a in AXES}  # when the axis's last move ends
     hoist_profiles: list[tuple[float, np.ndarray, float]] = []  # (start, load-speed profile, origin)
     prev_end = 0.0
-    height_at, accel_at = heights or (_height_function(spreader_height, hoist_profiles),
-                                      _accel_function(hoist_profiles))
+    height_at, accel_at = _height_function(spreader_height, hoist_profiles), _accel_function(hoist_profiles)
 
-    def along(start):
+    def along(start, i):
         def make(window):
-            f = FrequencyAlong(height_at, start, window, sway_frequency, tables.get("omega"), accel=accel_at)
+            h, a = heights[i] if heights and i in heights else (height_at, accel_at)
+            f = FrequencyAlong(h, start, window, sway_frequency, tables.get("omega"), accel=a)
             if not f.constant:
                 tables.setdefault("omega", f.table)
             return f
@@ -297,7 +312,7 @@ def _plan_pass(moves, drive, trolley_y, spreader_height, shapers, sway_frequency
         ratio = drive.trolley_ratio if mv.axis == "trolley" else drive.hoist_ratio
         _check_speed(mv, k, drive, motors, ratio)
         spec = next((shapers[mot] for mot in reversed(motors) if mot in shapers), None)  # the last one's
-        prof = _profile(mv, k, mv.to - pos[mv.axis], spec, sway_frequency, along(start),
+        prof = _profile(mv, k, mv.to - pos[mv.axis], spec, sway_frequency, along(start, i),
                         lambda kk, value: _force(kk, value, traction))
         shaper_info = None
         if spec is not None:
@@ -311,7 +326,7 @@ def _plan_pass(moves, drive, trolley_y, spreader_height, shapers, sway_frequency
         for mot in motors:
             pieces.setdefault(mot, []).append(cmd)
         if mv.axis == "hoist":
-            hoist_profiles.append((start, prof, pos["hoist"]))
+            hoist_profiles.append((start, prof, pos["hoist"], i))
         planned.append(PlannedMove(name=name, axis=mv.axis, start=start, end=end, origin=pos[mv.axis],
                                    target=float(mv.to), peak_speed=float(np.abs(prof[:, 1]).max()),
                                    peak_motor_speed=float(np.abs(cmd[:, 1]).max()), shaper=shaper_info))
