@@ -247,10 +247,9 @@ def _accel_function(profiles):
 
 
 def _overlapping(moves, z0: float, profiles) -> dict:
-    """Per time_optimal trolley move (its index), the height and lift acceleration functions of the hoist moves
-    that can run during it: those listed before it and those listed after it whose timing does not follow
-    from its end (a move with its own ``start`` between it and them, themselves included). The others start
-    after it has ended; their timing moves with its duration, so they stay out of its plan."""
+    """Per time_optimal trolley move (its index), the heights and lift accelerations of the hoist moves that can
+    run during it: those before it, and those after it whose timing does not follow from its end (a ``start``
+    of their own or of a move between). The others start after it ends, so they stay out of its plan."""
     out = {}
     for i, mv in enumerate(moves):
         if mv.axis != "trolley" or mv.profile != "time_optimal":
