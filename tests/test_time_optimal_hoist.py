@@ -160,3 +160,18 @@ def test_a_lowering_that_follows_the_traverse_stays_out_of_its_plan(drive):
     alone = plan([lift, traverse], drive, trolley_y=0.0, spreader_height=1.0, sway_frequency=sway_hz)
     np.testing.assert_array_equal(full.commands["motor_trolley"], alone.commands["motor_trolley"])
     assert full.moves[2].start == full.moves[1].end
+
+
+def test_two_traverses_during_lifts_at_different_heights_each_get_their_frequencies(drive):
+    """Each time-optimal traverse takes the frequency table of its own heights (a table made for the first,
+    1.0-1.3 m, does not stand in for the second's 1.6-1.9 m): the second move equals the one planned alone."""
+    moves = [Move("hoist", 1.3, 0.06, 0.2, start=0.0, name="lift1"),
+             Move("trolley", 0.6, 0.15, 0.3, start=0.5, name="t1", profile="time_optimal"),
+             Move("hoist", 1.9, 0.06, 0.2, start=20.0, name="lift2"),
+             Move("trolley", 0.0, 0.15, 0.3, start=20.5, name="t2", profile="time_optimal")]
+    both = plan(moves, drive, trolley_y=0.0, spreader_height=1.0, sway_frequency=sway_hz)
+    alone = plan([Move("hoist", 1.3, 0.06, 0.2, start=0.0, name="lift1"), moves[2],
+                  Move("trolley", 0.0, 0.15, 0.3, start=20.5, name="t2", profile="time_optimal")], drive,
+                 trolley_y=0.6, spreader_height=1.0, sway_frequency=sway_hz)
+    end = {m.name: m.end for m in both.moves}
+    assert end["t2"] == pytest.approx({m.name: m.end for m in alone.moves}["t2"], abs=1e-12)

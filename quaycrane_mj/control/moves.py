@@ -176,8 +176,7 @@ def _profile(mv: Move, k: str, distance: float, spec, sway_frequency, omega_alon
         raise MoveError(f"{k}.max_sway", f"{cap!r}: a positive sway bound in m, e.g. 0.035")
     from .time_optimal import time_optimal_profile, trapezoid_time
 
-    window = 4 * trapezoid_time(distance, mv.speed, mv.accel) + 20.0 if distance else 0.0
-    along = omega_along(window)
+    along = omega_along(2 * trapezoid_time(distance, mv.speed, mv.accel) if distance else 0.0)
     omega = along.omega0 if along.constant else along
     f = force(k, mv.max_force)
     try:
@@ -287,11 +286,12 @@ def _plan_pass(moves, drive, trolley_y, spreader_height, shapers, sway_frequency
     height_at, accel_at = _height_function(spreader_height, hoist_profiles), _accel_function(hoist_profiles)
 
     def along(start, i):
-        def make(window):
+        def make(rigid):  # over twice the rigid-body time and four sway periods (the bisection's end: + two)
             h, a = heights[i] if heights and i in heights else (height_at, accel_at)
+            window = rigid + 4.0 / float(sway_frequency(h(start))) if rigid > 0 else 0.0
             f = FrequencyAlong(h, start, window, sway_frequency, tables.get("omega"), accel=a)
             if not f.constant:
-                tables.setdefault("omega", f.table)
+                tables["omega"] = f.table
             return f
         return make
 

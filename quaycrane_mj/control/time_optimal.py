@@ -158,19 +158,22 @@ class FrequencyAlong:
     offset ``s = L theta`` obeys ``s'' = -(g - L'') / L s - a`` exactly, ``L' = -z'``). Where the height stays
     put over the move's window (``window``
     seconds from ``start``, sampled at 64 points to 1e-9 m) the frequency is that one number, exactly; where it
-    changes, ``sway_frequency`` is tabulated at 17 heights over the plan's range (``1 / sqrt(L)`` is smooth:
-    linear interpolation to 1e-4, as the controller's table) and interpolated.
+    changes, ``sway_frequency`` is tabulated over the window's heights (17 of them, at most 2 cm apart up to
+    41; ``1 / sqrt(L)`` is smooth: linear interpolation to about 1e-4) and interpolated. A table of an earlier
+    move is taken where it covers the heights.
     """
 
     def __init__(self, height, start: float, window: float, sway_frequency, table=None, accel=None, g: float = 9.81):
         self.height, self.start, self.accel, self.g = height, float(start), accel, float(g)
         zs = np.array([height(self.start + t) for t in np.linspace(0.0, window, 64)])
         self.constant = float(np.ptp(zs)) < 1e-9
-        self.table = table
+        covers = table is not None and table[0][0] <= zs.min() and zs.max() <= table[0][-1]
+        self.table = table if covers else None  # a table of an earlier move, where it covers these heights
         if self.constant:
             self.omega0 = 2 * math.pi * float(sway_frequency(float(zs[0])))
-        elif table is None:
-            grid = np.linspace(float(zs.min()) - 0.05, float(zs.max()) + 0.05, 17)
+        elif self.table is None:
+            lo, hi = float(zs.min()) - 0.05, float(zs.max()) + 0.05  # 17 heights, at most 2 cm apart (41 at most)
+            grid = np.linspace(lo, hi, int(min(41, max(17, math.ceil((hi - lo) / 0.02) + 1))))
             self.table = (grid, np.array([float(sway_frequency(float(z))) for z in grid]))
 
     def __call__(self, t: float) -> float:
