@@ -47,6 +47,8 @@ from .mpc import SwayFilter, TrolleyMPC
 CONSTRAINTS = ("speed", "accel", "sway", "arrival_sway", "rail", "force", "hoist_speed", "hoist_accel",
                "hoist_range", "hoist_force")
 WEIGHTS = ("position", "speed", "sway", "accel", "hoist_position", "hoist_speed", "hoist_accel")
+#: The hoist's Bryson weights (m, m/s, m/s^2): assumed, as the trolley's (a height error of 5 mm, a speed error
+#: of 5 cm/s and the hoist's own 0.2 m/s^2 limit are what the move cycles accept).
 HOIST_WEIGHTS = {"hoist_position": 0.005, "hoist_speed": 0.05, "hoist_accel": 0.2}
 PARAMS = {"axes": ("trolley", "hoist"), "step": 0.2, "sway_sensor": "spreader_pos", "meas_sigma": None,
           "process_accel": 0.05,
@@ -146,6 +148,7 @@ class MPCController:
         """``(F_max N or None, P_max W or None)``: ``force: true`` takes the MJCF's torque limit (and adhesion)
         and power limit, a number in N that force alone, false neither."""
         if value is True and tr is not None and math.isfinite(tr.trolley_power):
+            # a power limit alone: the force rows exist (at 1e12 N, none in effect) for the power to narrow
             return (tr.trolley_force if math.isfinite(tr.trolley_force) else 1e12), tr.trolley_power
         return _force("force", value, tr.trolley_force if tr is not None else math.inf), None
 
